@@ -1,0 +1,32 @@
+"""Shared helpers for the kernel factories: scalar types and module names."""
+
+import warp as wp
+
+from ..config import Precision, SmoothingKind
+
+SCALARS = {Precision.FLOAT32: wp.float32, Precision.FLOAT64: wp.float64}
+
+
+def scalar_type(precision: Precision):
+    """The Warp scalar type of a precision."""
+    return SCALARS[precision]
+
+
+def vector_type(scalar):
+    """The vec3 type over a Warp scalar type (vec3f or vec3d)."""
+    return wp.types.vector(3, scalar)
+
+
+def precision_of(scalar) -> Precision:
+    return next(p for p, s in SCALARS.items() if s is scalar)
+
+
+def module_name(scalar, dim: int | None = None, kind: SmoothingKind | None = None) -> str:
+    """One Warp module per (smoothing kind, dimension, precision): one compilation each."""
+    parts = ["warpsph"]
+    if kind is not None:
+        parts.append(kind.value)
+    if dim is not None:
+        parts.append(f"{dim}d")
+    parts.append(precision_of(scalar).value)
+    return "_".join(parts)

@@ -1,0 +1,113 @@
+"""Summation density with the smoothing length adapted to a neighbour target, and grad-h terms.
+
+Springel & Hernquist (2002), eqs. 5-6, and Price (2012), sec. 3.1: h_i solves
+    rho_i(h_i) = sum_j m_j W(|x_i - x_j|, h_i) = m_i (eta / h_i)^d
+by Newton-Raphson on f(h) = rho(h) - m (eta/h)^d, f'(h) = drho/dh + d m (eta/h)^d / h, with a
+bounded step and a fixed-point fallback where f' <= 0. The pass that meets the tolerance gives
+rho, the grad-h factor Omega_i = 1 + h_i / (d rho_i) sum_j m_j dW_ij/dh (Price 2012, eq. 31),
+div v and |curl v| (Monaghan 1992, eq. 4.5; used by the Balsara switch) at the final h.
+
+The hash-grid query returns i itself: the self term m_i W(0, h_i) is part of rho_i, and it has
+no gradient (r = 0 is skipped in the velocity derivatives).
+
+Each pass also records, in ``h_reach[j]``, the largest h_i of any i whose support holds j, so the
+force loop of j can find every i that sees it (r < support max(h_i, h_j)). The max is
+order-independent, so the result is deterministic.
+"""
+
+import functools
+
+import warp as wp
+
+from ..config import SmoothingKind
+from .common import module_name, vector_type
+from .smoothing import smoothing
+
+
+@functools.cache
+def density_struct(T):
+    @wp.struct
+    class DensityParams:
+        eta: T  # h = eta (m / rho)^(1/d)
+        tolerance: T  # relative change of h that counts as converged
+        max_iterations: int
+
+    return DensityParams
+
+
+@functools.cache
+def density_kernel(kind: SmoothingKind, dim: int, T):
+    """Kernel: adaptive-h summation density. Writes h, rho, omega, div_v, curl_v, h_reach and
+    ``iterations`` (passes used, or -1 where the iteration did not converge)."""
+    V = vector_type(T)
+    sm = smoothing(kind, dim, T)
+    w, dw_dr, dw_dh = sm.w, sm.dw_dr, sm.dw_dh
+    support = T(sm.support)
+    d = T(float(dim))
+    inv_d = T(1.0 / dim)
+    Params = density_struct(T)
+
+    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
+    def summation_density(
+        grid: wp.uint64,
+        x: wp.array(dtype=V),
+        v: wp.array(dtype=V),
+        m: wp.array(dtype=T),
+        params: Params,
+        h: wp.array(dtype=T),
+        rho: wp.array(dtype=T),
+        omega: wp.array(dtype=T),
+        div_v: wp.array(dtype=T),
+        curl_v: wp.array(dtype=T),
+        h_reach: wp.array(dtype=T),
+        iterations: wp.array(dtype=wp.int32),
+    ):
+        i = wp.tid()
+        xi = x[i]
+        vi = v[i]
+        mi = m[i]
+        hi = h[i]
+        rho_i = T(0.0)
+        drho_dh = T(0.0)
+        div = T(0.0)
+        curl = V(T(0.0), T(0.0), T(0.0))
+        used = int(-1)
+        for it in range(params.max_iterations):
+            rho_i = T(0.0)
+            drho_dh = T(0.0)
+            div = T(0.0)
+            curl = V(T(0.0), T(0.0), T(0.0))
+            radius = support * hi
+            for j in wp.hash_grid_query(grid, xi, radius):
+                dx = xi - x[j]
+                r = wp.length(dx)
+                if r < radius:
+                    mj = m[j]
+                    rho_i += mj * w(r, hi)
+                    drho_dh += mj * dw_dh(r, hi)
+                    wp.atomic_max(h_reach, j, hi)
+                    if r > T(0.0):
+                        grad = dx * (dw_dr(r, hi) / r)
+                        dv = vi - v[j]
+                        div -= mj * wp.dot(dv, grad)
+                        curl += mj * wp.cross(dv, grad)
+            rho_h = mi * wp.pow(params.eta / hi, d)
+            f = rho_i - rho_h
+            fp = drho_dh + d * rho_h / hi
+            h_new = params.eta * wp.pow(mi / rho_i, inv_d)
+            if fp > T(0.0):
+                h_new = hi - f / fp
+            h_new = wp.clamp(h_new, T(0.8) * hi, T(1.25) * hi)
+            if wp.abs(h_new - hi) <= params.tolerance * hi:
+                used = it + 1
+                break
+            hi = h_new
+        om = T(1.0) + hi / (d * rho_i) * drho_dh
+        h[i] = hi
+        rho[i] = rho_i
+        omega[i] = om
+        div_v[i] = div / (om * rho_i)
+        curl_v[i] = wp.length(curl) / (om * rho_i)
+        iterations[i] = used
+
+    return summation_density

@@ -1,0 +1,123 @@
+"""Pressure force, Monaghan artificial viscosity and the energy equation of an ideal gas.
+
+Springel & Hernquist (2002), eqs. 7 and 10, with grad-h factors f_i = 1 / Omega_i:
+    dv_i/dt = -sum_j m_j [f_i P_i/rho_i^2 grad_i W_ij(h_i) + f_j P_j/rho_j^2 grad_i W_ij(h_j)
+                           + Pi_ij grad_i Wbar_ij],
+    du_i/dt =  f_i P_i/rho_i^2 sum_j m_j v_ij . grad_i W_ij(h_i)
+               + 1/2 sum_j m_j Pi_ij v_ij . grad_i Wbar_ij,
+with Wbar_ij = (W(h_i) + W(h_j)) / 2 and the viscosity of Monaghan (1992), eq. 4.1:
+    Pi_ij = (-alpha c_ij mu_ij + beta mu_ij^2) / rho_ij for v_ij . x_ij < 0, else 0,
+    mu_ij = h_ij v_ij . x_ij / (r_ij^2 + eps h_ij^2),
+optionally multiplied by the Balsara (1995) switch (F_i + F_j)/2,
+F_i = |div v_i| / (|div v_i| + |curl v_i| + 1e-4 c_i / h_i).
+
+The scalar factor of each pair is built from symmetric sums only, so thread j computes the
+same value for (j, i) as thread i for (i, j), bit for bit; with equal masses the pair forces are
+exactly opposite and total momentum is conserved to round-off.
+
+Also writes the signal velocity v_sig,i = max_j (c_i + c_j - 3 min(0, v_ij . x_ij / r)) of
+Monaghan (1997), eq. 4.9 / Springel (2005), eq. 13, for the Courant condition.
+"""
+
+import functools
+
+import warp as wp
+
+from ..config import SmoothingKind
+from .common import module_name, vector_type
+from .smoothing import smoothing
+
+
+@functools.cache
+def viscosity_struct(T):
+    @wp.struct
+    class ViscosityParams:
+        alpha: T
+        beta: T
+        epsilon: T  # softening of mu_ij, 0.01
+
+    return ViscosityParams
+
+
+@functools.cache
+def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool):
+    """Kernel: accelerations, du/dt and signal velocities of an ideal gas (gather over j)."""
+    V = vector_type(T)
+    sm = smoothing(kind, dim, T)
+    dw_dr = sm.dw_dr
+    support = T(sm.support)
+    Params = viscosity_struct(T)
+    zero = T(0.0)
+    half = T(0.5)
+
+    @wp.func(module=module_name(T, dim, kind))
+    def balsara_factor(div: T, curl: T, c: T, h: T) -> T:
+        a = wp.abs(div)
+        return a / (a + curl + T(1.0e-4) * c / h)
+
+    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
+    def gas_forces(
+        grid: wp.uint64,
+        x: wp.array(dtype=V),
+        v: wp.array(dtype=V),
+        m: wp.array(dtype=T),
+        h: wp.array(dtype=T),
+        h_reach: wp.array(dtype=T),
+        rho: wp.array(dtype=T),
+        omega: wp.array(dtype=T),
+        pressure: wp.array(dtype=T),
+        sound_speed: wp.array(dtype=T),
+        div_v: wp.array(dtype=T),
+        curl_v: wp.array(dtype=T),
+        params: Params,
+        accel: wp.array(dtype=V),
+        du_dt: wp.array(dtype=T),
+        v_signal: wp.array(dtype=T),
+    ):
+        i = wp.tid()
+        xi = x[i]
+        vi = v[i]
+        hi = h[i]
+        rho_i = rho[i]
+        ci = sound_speed[i]
+        a_i = pressure[i] / (omega[i] * rho_i * rho_i)
+        f_i = T(1.0)
+        if wp.static(balsara):
+            f_i = balsara_factor(div_v[i], curl_v[i], ci, hi)
+        acc = V(zero, zero, zero)
+        du_pressure = zero
+        du_viscous = zero
+        vsig = ci + ci
+        for j in wp.hash_grid_query(grid, xi, support * h_reach[i]):
+            dx = xi - x[j]
+            r = wp.length(dx)
+            hj = h[j]
+            if r > zero and r < support * wp.max(hi, hj):
+                rho_j = rho[j]
+                cj = sound_speed[j]
+                a_j = pressure[j] / (omega[j] * rho_j * rho_j)
+                dwi = dw_dr(r, hi)
+                dwj = dw_dr(r, hj)
+                dw_mean = half * (dwi + dwj)
+                vr = wp.dot(vi - v[j], dx)
+                visc = zero
+                if vr < zero:
+                    h_ij = half * (hi + hj)
+                    mu = h_ij * vr / (r * r + params.epsilon * h_ij * h_ij)
+                    visc = (-params.alpha * half * (ci + cj) * mu + params.beta * mu * mu) / (
+                        half * (rho_i + rho_j))
+                    if wp.static(balsara):
+                        visc = visc * half * (f_i + balsara_factor(div_v[j], curl_v[j], cj, hj))
+                    vsig = wp.max(vsig, ci + cj - T(3.0) * vr / r)
+                else:
+                    vsig = wp.max(vsig, ci + cj)
+                mj = m[j]
+                s = a_i * dwi + a_j * dwj + visc * dw_mean
+                acc -= dx * (mj * s / r)
+                du_pressure += mj * dwi * vr / r
+                du_viscous += mj * visc * dw_mean * vr / r
+        accel[i] = acc
+        du_dt[i] = a_i * du_pressure + half * du_viscous
+        v_signal[i] = vsig
+
+    return gas_forces

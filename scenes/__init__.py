@@ -1,0 +1,1 @@
+"""Built-in scenes: one module per physical problem, each defining ``SCENE``."""

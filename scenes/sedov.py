@@ -1,0 +1,136 @@
+"""Sedov-Taylor point explosion in a uniform cold gas (2-D or 3-D), against the similarity solution.
+
+Particles sit on a Cartesian lattice filling the unit box centred on 0 (free edges: the ambient
+pressure is 1e-6 of rho0, so the edges do not move measurably before t_end). The energy E goes
+into the particles within 2h of the centre with M4 weights W(r_i, h). Errors: the shock radius
+(midpoint between the peak of the binned radial density and its outer half-maximum: SPH spreads
+the front over about 2h and the peak alone lags R), the peak particle density (exact:
+(gamma+1)/(gamma-1) rho0) and the L1 error of the binned radial density profile.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from warpsph.config import ConfigError, SmoothingKind, param
+from warpsph.exact.sedov import SedovSolution
+from warpsph.kernels.smoothing import sigma
+from warpsph.scene import GasNumerics, Scene, SceneSetup
+from warpsph.state import InitialConditions
+
+
+@dataclass(frozen=True)
+class SedovParams(GasNumerics):
+    dim: int = param(3, "dimension (2 or 3)", ge=2, le=3)
+    gamma: float = param(5.0 / 3.0, "adiabatic index", gt=1.0)
+    energy: float = param(1.0, "explosion energy", "energy", gt=0.0)
+    rho0: float = param(1.0, "ambient density", "mass/length^d", gt=0.0)
+    p0: float | None = param(None, "ambient pressure; auto: 1e-6 rho0", "energy/length^d", gt=0.0)
+    n: int = param(32, "particles per box side", ge=8, le=400)
+    t_end: float = param(0.05, "end time", "time", gt=0.0)
+
+
+def m4_weights(r: np.ndarray, h: float, dim: int) -> np.ndarray:
+    """Cubic spline M4 weights W(r, h) in ``dim`` dimensions (NumPy, for set-up only)."""
+    q = r / h
+    f = 0.25 * np.maximum(2.0 - q, 0.0) ** 3 - np.maximum(1.0 - q, 0.0) ** 3
+    return sigma(SmoothingKind.CUBIC_SPLINE, dim) / h**dim * f
+
+
+@dataclass(frozen=True)
+class SedovReference:
+    solution: SedovSolution
+    bin_width: float
+    r_max: float  # bins up to here (inside the box)
+
+    def radial_profile(self, host: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """Bin centres and mean particle density per radial bin."""
+        r = np.linalg.norm(host["x"].astype(np.float64), axis=1)
+        rho = host["rho"].astype(np.float64)
+        edges = np.arange(0.0, self.r_max + 0.5 * self.bin_width, self.bin_width)
+        index = np.digitize(r, edges) - 1
+        ok = (index >= 0) & (index < len(edges) - 1)
+        count = np.bincount(index[ok], minlength=len(edges) - 1)
+        total = np.bincount(index[ok], weights=rho[ok], minlength=len(edges) - 1)
+        centres = 0.5 * (edges[1:] + edges[:-1])
+        filled = count > 0
+        return centres[filled], total[filled] / count[filled]
+
+    def shock_radius(self, centres: np.ndarray, profile: np.ndarray) -> tuple[float, float, float]:
+        """(R, r_peak, r_half): midpoint of the profile peak and its outer half-maximum."""
+        rho0 = self.solution.rho0
+        k = int(np.argmax(profile))
+        half = rho0 + 0.5 * (profile[k] - rho0)
+        outer = np.flatnonzero(profile[k:] <= half)
+        if outer.size == 0:
+            return float("nan"), float(centres[k]), float("nan")
+        j = k + int(outer[0])
+        # linear interpolation between bins j-1 (above half) and j (at or below)
+        r0, r1, p0, p1 = centres[j - 1], centres[j], profile[j - 1], profile[j]
+        r_half = r0 + (p0 - half) / (p0 - p1) * (r1 - r0)
+        return 0.5 * (centres[k] + r_half), float(centres[k]), float(r_half)
+
+    def errors(self, host: dict[str, np.ndarray], t: float) -> dict:
+        centres, profile = self.radial_profile(host)
+        radius, r_peak, r_half = self.shock_radius(centres, profile)
+        exact_radius = self.solution.shock_radius(t)
+        exact_profile = self.solution.profiles(centres, t)[0]
+        span = centres <= 1.25 * exact_radius
+        dr = self.bin_width
+        l1 = float(np.sum(np.abs(profile - exact_profile)[span]) * dr / (span.sum() * dr))
+        g = self.solution.gamma
+        return {
+            "shock_radius": radius, "shock_radius_exact": exact_radius,
+            "shock_radius_rel_error": abs(radius - exact_radius) / exact_radius,
+            "profile_peak_radius": r_peak, "profile_half_max_radius": r_half,
+            "peak_density": float(host["rho"].max()),
+            "peak_density_exact": (g + 1.0) / (g - 1.0) * self.solution.rho0,
+            "l1_radial_density": l1,
+            "norm": f"L1 = mean over radial bins of width {dr:g} in [0, 1.25 R_exact] of "
+                    "|<rho>_bin - rho_exact(r_bin)|",
+        }
+
+
+def setup(p: SedovParams) -> SceneSetup:
+    p0 = 1e-6 * p.rho0 if p.p0 is None else p.p0
+    d = p.dim
+    dx = 1.0 / p.n
+    g = (np.arange(p.n) + 0.5) * dx - 0.5
+    grids = np.meshgrid(*([g] * d), indexing="ij")
+    x = np.zeros((p.n**d, 3))
+    for k in range(d):
+        x[:, k] = grids[k].ravel()
+    n = len(x)
+    mass = p.rho0 * dx**d
+    eta = p.resolved_eta()
+    h = eta * dx
+    r = np.linalg.norm(x, axis=1)
+    weights = m4_weights(r, h, d)
+    if np.count_nonzero(weights) < 2:
+        raise ConfigError("sedov: too few particles to deposit the energy on")
+    u = np.full(n, p0 / ((p.gamma - 1.0) * p.rho0))
+    u += p.energy * weights / weights.sum() / mass
+    ic = InitialConditions(x=x, v=np.zeros((n, 3)), u=u, m=np.full(n, mass), h=np.full(n, h))
+    solution = SedovSolution(d, p.gamma, p.energy, p.rho0)
+    if solution.shock_radius(p.t_end) > 0.45:
+        raise ConfigError(f"sedov: the shock reaches r = {solution.shock_radius(p.t_end):.3f} by "
+                          "t_end, beyond the box (0.45); lower t_end or energy")
+    ref = SedovReference(solution, bin_width=0.5 * dx, r_max=0.5)
+    return SceneSetup(ic, p.gas_physics(dim=d, gamma=p.gamma), p.t_end, ref)
+
+
+SCENE = Scene(
+    name="sedov",
+    summary="Sedov-Taylor blast wave (2-D or 3-D) against the similarity solution",
+    parameters=SedovParams,
+    setup=setup,
+)
+
+if __name__ == "__main__":
+    from warpsph.cli import main
+
+    sys.exit(main(["run", __file__, *sys.argv[1:]]))

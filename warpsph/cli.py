@@ -1,0 +1,161 @@
+"""The ``warpsph`` command: list, show, run and render scenes.
+
+Exit codes: 0 success, 1 a run that failed (non-finite values, a guard tripped), 2 usage or
+input errors (reported on one line, before anything is written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import shutil
+import sys
+from pathlib import Path
+
+from .config import ConfigError, Precision, RunOptions, apply_overrides, describe, validate
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit code 2
+        raise ConfigError(message)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="warpsph", description="SPH on NVIDIA Warp")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub.add_parser("list", help="built-in scenes, one line each")
+    show = sub.add_parser("show", help="parameters, defaults, units and stages of a scene")
+    show.add_argument("scene")
+    run = sub.add_parser("run", help="run a scene")
+    run.add_argument("scene", help="built-in scene name or path of a scene script")
+    run.add_argument("--out", type=Path, help="output directory (default runs/<scene>-<time>)")
+    run.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
+                     help="override a scene parameter (repeatable)")
+    run.add_argument("--device", default="cpu", help="cpu or cuda:N")
+    run.add_argument("--precision", choices=[p.value for p in Precision], default="float32")
+    run.add_argument("--outputs", type=int, default=20,
+                     help="frames/snapshots at K+1 evenly spaced times (default 20)")
+    run.add_argument("--overwrite", action="store_true", help="replace a non-empty --out")
+    run.add_argument("--render", action="store_true", help="render PNGs of the frames at the end")
+    run.add_argument("--quiet", action="store_true", help="no progress lines")
+    render = sub.add_parser("render", help="render a run's frames off-screen to PNG")
+    render.add_argument("run_dir", type=Path)
+    render.add_argument("--field", default="density")
+    render.add_argument("--every", type=int, default=1, help="every K-th frame (and the last)")
+    return p
+
+
+def _scene_and_params(name: str, sets: list[str]):
+    from .scene import load_scene
+
+    scene = load_scene(name)
+    params = scene.defaults()
+    validate(params)
+    return scene, apply_overrides(params, sets)
+
+
+def cmd_list(args) -> int:
+    from .scene import BUILTIN, load_scene
+
+    for name in BUILTIN:
+        print(f"{name:12s} {load_scene(name).summary}")
+    return EXIT_OK
+
+
+def cmd_show(args) -> int:
+    from .scheme import build_scheme
+    from .state import Model
+
+    scene, params = _scene_and_params(args.scene, [])
+    print(f"{scene.name}: {scene.summary}\n\nparameters (override with --set NAME=VALUE):")
+    for name, value, unit, doc in describe(params):
+        print(f"  {name:18s} {value:>14s}  {unit:16s} {doc}")
+    setup = scene.setup(params)
+    model = Model(setup.physics.dim, len(setup.initial.m), Precision.FLOAT32, "cpu")
+    print(f"\nscheme ({type(setup.physics).__name__}, {model.n} particles at the defaults):")
+    for k, line in enumerate(build_scheme(setup.physics, model).stage_lines(), 1):
+        print(f"  {k}. {line}")
+    return EXIT_OK
+
+
+def _prepare_out_dir(out: Path | None, scene_name: str, overwrite: bool) -> Path:
+    if out is None:
+        stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+        out = Path("runs") / f"{scene_name}-{stamp}"
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out}: exists and is not a directory")
+    if out.is_dir() and any(out.iterdir()):
+        if not overwrite:
+            raise ConfigError(f"--out {out}: directory is not empty (use --overwrite to replace it)")
+        shutil.rmtree(out)
+    return out
+
+
+def cmd_run(args) -> int:
+    scene, params = _scene_and_params(args.scene, args.sets)
+    if args.outputs < 1:
+        raise ConfigError(f"--outputs {args.outputs}: must be at least 1")
+    if not (args.device == "cpu" or args.device.startswith("cuda")):
+        raise ConfigError(f"--device {args.device}: expected cpu or cuda:N")
+    setup = scene.setup(params)  # cross-parameter checks happen here, before any output
+    options = RunOptions(device=args.device, precision=Precision(args.precision),
+                         outputs=args.outputs, quiet=args.quiet)
+    import warp as wp
+
+    wp.config.quiet = True
+    wp.init()
+    try:
+        wp.get_device(args.device)
+    except Exception:
+        raise ConfigError(f"--device {args.device}: not available on this machine") from None
+    out = _prepare_out_dir(args.out, scene.name, args.overwrite)
+
+    from .runner import run_scene
+
+    result = run_scene(scene, params, options, out, setup=setup)
+    rep = result.report
+    if not args.quiet:
+        print(f"{scene.name}: {result.status}, {rep['n_particles']} particles, {rep['steps']} steps, "
+              f"stepping {rep['stepping_time_s']:.2f} s, set-up {rep['setup_time_s']:.2f} s -> {out}")
+        for key, value in rep["errors"].items():
+            if isinstance(value, float):
+                print(f"  {key:28s} {value:.6g}")
+    if not result.ok:
+        print(f"warpsph: error: {result.status}", file=sys.stderr)
+        return EXIT_FAILED
+    if args.render:
+        from .render import render_run
+
+        paths = render_run(out, every=max(1, args.outputs // 4))
+        if not args.quiet:
+            print(f"  rendered {len(paths)} PNGs -> {paths[-1].parent}")
+    return EXIT_OK
+
+
+def cmd_render(args) -> int:
+    from .render import render_run
+
+    if not (args.run_dir / "frames.pvd").is_file():
+        raise ConfigError(f"{args.run_dir}: not a run directory (no frames.pvd)")
+    try:
+        paths = render_run(args.run_dir, field=args.field, every=args.every)
+    except KeyError as err:
+        raise ConfigError(str(err.args[0])) from None
+    print(f"rendered {len(paths)} PNGs -> {paths[-1].parent}")
+    return EXIT_OK
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = _parser().parse_args(argv)
+        return {"list": cmd_list, "show": cmd_show, "run": cmd_run, "render": cmd_render}[
+            args.command](args)
+    except ConfigError as err:
+        print(f"warpsph: error: {err}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

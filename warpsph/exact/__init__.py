@@ -1,0 +1,1 @@
+"""Reference solutions: exact Riemann solver, Sedov-Taylor similarity solution."""

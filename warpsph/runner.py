@@ -1,0 +1,216 @@
+"""The time loop: leapfrog steps, output cadence, diagnostics, the non-finite guard and the report."""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import warp as wp
+
+from . import __version__
+from .config import RunOptions, to_jsonable
+from .io import write_json
+from .io.report import Diagnostics, DiagnosticsRow
+from .io.snapshot import write_snapshot
+from .io.vtk import FrameWriter
+from .scene import Scene, SceneSetup
+from .scheme import Scheme, build_scheme
+from .stages import SimulationError
+from .state import Model, State
+
+
+@dataclass
+class RunResult:
+    status: str  # "completed" or "failed: ..."
+    report: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "completed"
+
+
+class Progress:
+    """Plain log lines every few seconds on stderr (silent when quiet)."""
+
+    def __init__(self, quiet: bool, t_end: float, every_s: float = 5.0):
+        self.quiet, self.t_end, self.every_s = quiet, t_end, every_s
+        self.start = self.last = time.perf_counter()
+
+    def __call__(self, step: int, t: float, dt: float, limiter: str, force: bool = False) -> None:
+        now = time.perf_counter()
+        if self.quiet or (not force and now - self.last < self.every_s):
+            return
+        self.last = now
+        rate = step / max(now - self.start, 1e-9)
+        left = (self.t_end - t) / max(t, 1e-300) * (now - self.start) if t > 0 else float("nan")
+        print(f"step {step:7d}  t = {t:.5g} / {self.t_end:.5g}  dt = {dt:.3g} ({limiter})  "
+              f"{rate:.1f} steps/s  ~{left:.0f} s left", file=sys.stderr, flush=True)
+
+
+def output_times(t_end: float, outputs: int) -> np.ndarray:
+    return np.linspace(0.0, t_end, outputs + 1)
+
+
+class Simulation:
+    """One run of a scene: state, scheme and the bookkeeping of outputs."""
+
+    def __init__(self, scene: Scene, params, setup: SceneSetup, options: RunOptions, out_dir: Path):
+        self.scene, self.params, self.setup, self.options = scene, params, setup, options
+        self.out_dir = Path(out_dir)
+        ic = setup.initial
+        self.model = Model(dim=setup.physics.dim, n=len(ic.m), precision=options.precision,
+                           device=options.device)
+        self.state = State.from_initial(self.model, ic)
+        self.scheme: Scheme = build_scheme(setup.physics, self.model)
+        self.frames = FrameWriter(self.out_dir)
+        self.diagnostics = Diagnostics(self.out_dir / "diagnostics.csv")
+        self.snapshots_dir = self.out_dir / "snapshots"
+        self.snapshots_dir.mkdir(parents=True, exist_ok=True)
+
+    # -- force evaluation -------------------------------------------------------------------
+    def derivatives(self) -> None:
+        for stage in self.scheme.derivatives:
+            stage(self.state)
+
+    def refresh(self) -> None:
+        """Density, h and pressure at the current positions and velocities (for output)."""
+        self.scheme.integrator.predict(self.state, 0.0)
+        for stage in self.scheme.derivatives:
+            if stage.refresh_on_output:
+                stage(self.state)
+
+    # -- outputs ------------------------------------------------------------------------------
+    def write_output(self, index: int, t: float, step: int) -> None:
+        host = self.state.host()
+        fields = {
+            "density": host["rho"], "pressure": host["pressure"], "velocity": host["v"],
+            "internal_energy": host["u"], "smoothing_length": host["h"], "mass": host["m"],
+            "id": host["id"], "kind": host["kind"],
+        }
+        self.frames.write(index, t, host["x"], fields)
+        write_snapshot(self.snapshots_dir / f"snapshot_{index:05d}.h5", host, time=t, step=step,
+                       dim=self.model.dim, scene=self.scene.name)
+        self.diagnostics.flush()
+
+    def check_finite(self, step: int, t: float) -> None:
+        s = self.state
+        arrays = [s.x.numpy(), s.v.numpy(), s.u.numpy(), s.rho.numpy(), s.h.numpy()]
+        if all(np.isfinite(a.sum()) for a in arrays):
+            return
+        bad = np.zeros(self.model.n, dtype=bool)
+        for a in arrays:
+            bad |= ~np.isfinite(a.reshape(self.model.n, -1)).all(axis=1)
+        ids = s.id.numpy()[bad]
+        raise SimulationError(f"non-finite values at step {step} (t = {t:.6g}) in {ids.size} "
+                              f"particle(s), ids {ids[:10].tolist()}")
+
+    # -- the loop -----------------------------------------------------------------------------
+    def run(self) -> RunResult:
+        wall_start = time.perf_counter()
+        t_end = self.setup.t_end
+        times = output_times(t_end, self.options.outputs)
+        integrator = self.scheme.integrator
+        progress = Progress(self.options.quiet, t_end)
+        limiters: Counter[str] = Counter()
+        step, t, dt, limiter = 0, 0.0, 0.0, "-"
+        status = "completed"
+        failure_step = None
+        setup_time = compile_time = float("nan")
+        step_start = None
+        try:
+            compile_start = time.perf_counter()
+            integrator.predict(self.state, 0.0)  # zero-length drift
+            self.derivatives()
+            wp.synchronize_device(self.model.device)
+            setup_time = time.perf_counter() - wall_start
+            compile_time = time.perf_counter() - compile_start
+            self.check_finite(0, 0.0)
+            self.diagnostics.record(DiagnosticsRow.of(self.state, step, t, 0.0, "initial"))
+            self.refresh()
+            self.write_output(0, 0.0, 0)
+            next_output = 1
+            step_start = time.perf_counter()
+            while next_output < len(times):
+                dt, limiter = integrator.control(self.state)
+                if not (dt > 0 and math.isfinite(dt)):
+                    raise SimulationError(f"time step {dt} at step {step} (t = {t:.6g})")
+                remaining = times[next_output] - t
+                if dt >= remaining * (1.0 - 1e-9):
+                    dt, limiter = remaining, "output"
+                elif dt > 0.5 * remaining:  # split evenly rather than leave a sliver
+                    dt = 0.5 * remaining
+                integrator.step(self.state, dt, self.derivatives)
+                step += 1
+                t = times[next_output] if limiter == "output" else t + dt
+                limiters[limiter] += 1
+                self.check_finite(step, t)
+                self.diagnostics.record(DiagnosticsRow.of(self.state, step, t, dt, limiter))
+                progress(step, t, dt, limiter)
+                if limiter == "output":
+                    self.refresh()
+                    self.write_output(next_output, t, step)
+                    next_output += 1
+            stepping_time = time.perf_counter() - step_start
+        except SimulationError as err:
+            status = f"failed: {err}"
+            failure_step = step
+            stepping_time = time.perf_counter() - (step_start or wall_start)
+            self.diagnostics.flush()
+        progress(step, t, dt, limiter, force=True)
+
+        errors = {}
+        if status == "completed" and self.setup.reference is not None:
+            errors = self.setup.reference.errors(self.state.host(), t)
+        report = {
+            "scene": self.scene.name,
+            "status": status,
+            "n_particles": self.model.n,
+            "dimension": self.model.dim,
+            "precision": self.options.precision.value,
+            "device": self.model.device,
+            "steps": step,
+            "t_final": t,
+            "wall_time_s": time.perf_counter() - wall_start,
+            "stepping_time_s": stepping_time,
+            "setup_time_s": setup_time,
+            "compile_time_s": compile_time,
+            "seconds_per_step": stepping_time / max(step, 1),
+            "dt_limiters": dict(limiters),
+            "errors": errors,
+            "conservation": self.diagnostics.conservation(),
+        }
+        if failure_step is not None:
+            report["failed_at_step"] = failure_step
+        write_json(self.out_dir / "report.json", to_jsonable(report))
+        return RunResult(status, report)
+
+
+def write_config(out_dir: Path, scene: Scene, params, setup: SceneSetup, options: RunOptions,
+                 scheme_lines: list[str]) -> None:
+    config = {
+        "scene": scene.name,
+        "parameters": to_jsonable(params),
+        "physics": to_jsonable(setup.physics),
+        "run": to_jsonable(options),
+        "t_end": setup.t_end,
+        "scheme": scheme_lines,
+        "versions": {"warpsph": __version__, "warp": wp.config.version, "numpy": np.__version__,
+                     "python": sys.version.split()[0]},
+    }
+    write_json(Path(out_dir) / "config.json", config)
+
+
+def run_scene(scene: Scene, params, options: RunOptions, out_dir: Path,
+              setup: SceneSetup | None = None) -> RunResult:
+    """Set up and run ``scene`` with ``params``, writing every output into ``out_dir``."""
+    setup = scene.setup(params) if setup is None else setup
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    sim = Simulation(scene, params, setup, options, out_dir)
+    write_config(out_dir, scene, params, setup, options, sim.scheme.stage_lines())
+    return sim.run()
