@@ -16,6 +16,7 @@ import functools
 import math
 from dataclasses import dataclass
 
+import numpy as np
 import warp as wp
 
 from ..config import SmoothingKind
@@ -149,3 +150,35 @@ def smoothing(kind: SmoothingKind, dim: int, T) -> Smoothing:
         return -inv_h_d(h) / h * (d * f(q) + q * df(q))
 
     return Smoothing(kind, dim, SUPPORT[kind], w, dw_dr, dw_dh)
+
+
+def host_w(kind: SmoothingKind, dim: int, r: np.ndarray, h) -> np.ndarray:
+    """W(r, h) in NumPy, for set-up work on the host (same formulas as the Warp functions)."""
+    q = np.asarray(r, dtype=np.float64) / h
+    if kind is SmoothingKind.CUBIC_SPLINE:
+        f = 0.25 * np.maximum(2.0 - q, 0.0) ** 3 - np.maximum(1.0 - q, 0.0) ** 3
+    elif kind is SmoothingKind.QUINTIC_SPLINE:
+        f = (np.maximum(3.0 - q, 0.0) ** 5 - 6.0 * np.maximum(2.0 - q, 0.0) ** 5
+             + 15.0 * np.maximum(1.0 - q, 0.0) ** 5)
+    else:
+        s = 0.5 * q
+        a = np.maximum(1.0 - s, 0.0)
+        f = a**3 * (1.0 + 3.0 * s) if dim == 1 else a**4 * (1.0 + 4.0 * s)
+    return sigma(kind, dim) / np.asarray(h, dtype=np.float64) ** dim * f
+
+
+def lattice_density_factor(kind: SmoothingKind, eta: float) -> float:
+    """S = rho_SPH dx / m on an infinite uniform 1-D lattice, with h adapted (rho h = eta m).
+
+    The discrete sum differs from 1 (1.0018 for the cubic spline at eta = 1.2): a tube set up
+    with m = rho dx would start with every density, and so every pressure, off by that much.
+    """
+    k = np.arange(-int(4 * SUPPORT[kind] * eta) - 4, int(4 * SUPPORT[kind] * eta) + 5)
+    s = eta
+    for _ in range(200):
+        density = float(host_w(kind, 1, np.abs(k), s).sum())
+        s_new = eta / density
+        if abs(s_new - s) < 1e-14 * s:
+            break
+        s = s_new
+    return density

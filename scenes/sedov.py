@@ -2,7 +2,8 @@
 
 Particles sit on a Cartesian lattice filling the unit box centred on 0 (free edges: the ambient
 pressure is 1e-6 of rho0, so the edges do not move measurably before t_end). The energy E goes
-into the particles within 2h of the centre with M4 weights W(r_i, h). Errors: the shock radius
+into the particles within one kernel support of the centre, in proportion
+to W(r_i, h) of the run's smoothing function. Errors: the shock radius
 (midpoint between the peak of the binned radial density and its outer half-maximum: SPH spreads
 the front over about 2h and the peak alone lags R), the peak particle density (exact:
 (gamma+1)/(gamma-1) rho0) and the L1 error of the binned radial density profile.
@@ -16,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from warpsph.config import ConfigError, SmoothingKind, param
+from warpsph.config import ConfigError, param
 from warpsph.exact.sedov import SedovSolution
-from warpsph.kernels.smoothing import sigma
+from warpsph.kernels.smoothing import host_w
 from warpsph.scene import GasNumerics, Scene, SceneSetup
 from warpsph.state import InitialConditions
 
@@ -36,13 +37,6 @@ class SedovParams(GasNumerics):
     p0: float | None = param(None, "ambient pressure; auto: 1e-6 rho0", "energy/length^d", gt=0.0)
     n: int = param(32, "particles per box side", ge=8, le=400)
     t_end: float = param(0.05, "end time", "time", gt=0.0)
-
-
-def m4_weights(r: np.ndarray, h: float, dim: int) -> np.ndarray:
-    """Cubic spline M4 weights W(r, h) in ``dim`` dimensions (NumPy, for set-up only)."""
-    q = r / h
-    f = 0.25 * np.maximum(2.0 - q, 0.0) ** 3 - np.maximum(1.0 - q, 0.0) ** 3
-    return sigma(SmoothingKind.CUBIC_SPLINE, dim) / h**dim * f
 
 
 @dataclass(frozen=True)
@@ -113,7 +107,7 @@ def setup(p: SedovParams) -> SceneSetup:
     eta = p.resolved_eta()
     h = eta * dx
     r = np.linalg.norm(x, axis=1)
-    weights = m4_weights(r, h, d)
+    weights = host_w(p.smoothing, d, r, h)
     if np.count_nonzero(weights) < 2:
         raise ConfigError("sedov: too few particles to deposit the energy on")
     u = np.full(n, p0 / ((p.gamma - 1.0) * p.rho0))

@@ -14,7 +14,7 @@ import numpy as np
 
 from warpsph.config import ConfigError, param
 from warpsph.exact.riemann import GasState, RiemannSolution
-from warpsph.kernels.smoothing import SUPPORT
+from warpsph.kernels.smoothing import SUPPORT, lattice_density_factor
 from warpsph.scene import GasNumerics, Scene, SceneSetup
 from warpsph.state import InitialConditions
 
@@ -90,9 +90,11 @@ def setup(p: ShockTubeParams) -> SceneSetup:
         raise ConfigError(f"shock tube: {err}") from None
     eta = p.resolved_eta()
     support = SUPPORT[p.smoothing]
+    # Equal masses on two uniform lattices whose SPH density (not m/dx) is rho_l and rho_r.
+    lattice = lattice_density_factor(p.smoothing, eta)
     dx_l = (p.x0 - p.x_min) / p.n_left
-    mass = p.rho_l * dx_l
-    dx_r = mass / p.rho_r
+    mass = p.rho_l * dx_l / lattice
+    dx_r = lattice * mass / p.rho_r
     # Buffers: a disturbance from a free end travels inwards at most at c + |v| (vacuum
     # rarefaction head); 20 % and four kernel supports of margin.
     buffers = []

@@ -5,7 +5,7 @@ import warnings
 import pytest
 import warp as wp
 
-wp.config.quiet = True
+wp.config.log_level = wp.LOG_WARNING
 warnings.filterwarnings("ignore", message=".*CUDA.*")
 wp.init()
 

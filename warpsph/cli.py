@@ -104,7 +104,7 @@ def cmd_run(args) -> int:
                          outputs=args.outputs, quiet=args.quiet)
     import warp as wp
 
-    wp.config.quiet = True
+    wp.config.log_level = wp.LOG_WARNING  # no banner or module-load lines
     wp.init()
     try:
         wp.get_device(args.device)

@@ -1,0 +1,65 @@
+"""Plain NumPy O(N^2) versions of the SPH sums, written independently of the Warp kernels."""
+
+import math
+
+import numpy as np
+
+SIGMA_M4 = {1: 2.0 / 3.0, 2: 10.0 / (7.0 * math.pi), 3: 1.0 / math.pi}
+
+
+def m4(r, h, dim):
+    """Cubic spline W, dW/dr, dW/dh (Monaghan 1992, eq. 2.6), piecewise."""
+    q = r / h
+    f = np.where(q < 1, 1 - 1.5 * q**2 + 0.75 * q**3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0))
+    df = np.where(q < 1, -3 * q + 2.25 * q**2, np.where(q < 2, -0.75 * (2 - q) ** 2, 0.0))
+    s = SIGMA_M4[dim] / h**dim
+    return s * f, s / h * df, -s / h * (dim * f + q * df)
+
+
+def pair_geometry(x):
+    dx = x[:, None, :] - x[None, :, :]
+    return dx, np.linalg.norm(dx, axis=2)
+
+
+def density(x, v, m, h, dim):
+    """rho, Omega, div v, |curl v| of Price (2012), eqs. 10, 31 at given h (gather, own h)."""
+    dx, r = pair_geometry(x)
+    w, dwdr, dwdh = m4(r, h[:, None], dim)
+    rho = (m[None, :] * w).sum(axis=1)
+    omega = 1 + h / (dim * rho) * (m[None, :] * dwdh).sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        grad = np.where(r[..., None] > 0, dx * (dwdr / r)[..., None], 0.0)
+    dv = v[:, None, :] - v[None, :, :]
+    div = -(m[None, :] * np.einsum("ijk,ijk->ij", dv, grad)).sum(axis=1) / (omega * rho)
+    curl = np.linalg.norm((m[None, :, None] * np.cross(dv, grad)).sum(axis=1), axis=1) / (omega * rho)
+    return rho, omega, div, curl
+
+
+def gas_forces(x, v, m, h, rho, omega, p, c, alpha, beta, dim, eps=0.01):
+    """a_i, du_i/dt, v_sig,i of Springel & Hernquist (2002) with Monaghan (1992) viscosity."""
+    n = len(m)
+    acc = np.zeros((n, 3))
+    du = np.zeros(n)
+    vsig = 2 * c.copy()
+    A = p / (omega * rho**2)
+    for i in range(n):
+        for j in range(n):
+            d = x[i] - x[j]
+            r = np.linalg.norm(d)
+            if i == j or r >= 2 * max(h[i], h[j]):
+                continue
+            dwi = m4(r, h[i], dim)[1]
+            dwj = m4(r, h[j], dim)[1]
+            vr = np.dot(v[i] - v[j], d)
+            visc = 0.0
+            if vr < 0:
+                hij = 0.5 * (h[i] + h[j])
+                mu = hij * vr / (r * r + eps * hij * hij)
+                visc = (-alpha * 0.5 * (c[i] + c[j]) * mu + beta * mu * mu) / (0.5 * (rho[i] + rho[j]))
+                vsig[i] = max(vsig[i], c[i] + c[j] - 3 * vr / r)
+            else:
+                vsig[i] = max(vsig[i], c[i] + c[j])
+            dwbar = 0.5 * (dwi + dwj)
+            acc[i] -= m[j] * (A[i] * dwi + A[j] * dwj + visc * dwbar) * d / r
+            du[i] += A[i] * m[j] * dwi * vr / r + 0.5 * m[j] * visc * dwbar * vr / r
+    return acc, du, vsig

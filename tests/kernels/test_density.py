@@ -1,0 +1,123 @@
+"""Adaptive-h summation density and the hash-grid neighbour search against O(N^2) NumPy."""
+
+import numpy as np
+import pytest
+import warp as wp
+
+from warpsph.config import Precision, SmoothingKind
+from warpsph.neighbours import NeighbourGrid
+from warpsph.scheme import GasPhysics
+from warpsph.stages import AdaptiveSummationDensity, BuildNeighbourGrid
+from warpsph.state import InitialConditions, Model, State
+
+from . import reference
+
+ETA = 1.2
+
+
+def disordered_particles(n, dim, seed):
+    """Particles with a density gradient (x -> x^1.5) and random masses and velocities."""
+    rng = np.random.default_rng(seed)
+    x = np.zeros((n, 3))
+    x[:, :dim] = rng.random((n, dim)) ** 1.5 - 0.3  # negative coordinates too
+    v = np.zeros((n, 3))
+    v[:, :dim] = rng.normal(size=(n, dim))
+    m = rng.uniform(0.5, 1.5, n) / n
+    h = ETA * (1.0 / n) ** (1.0 / dim) * rng.uniform(0.6, 1.6, n)  # a poor first guess
+    return x, v, m, h
+
+
+def physics(dim, tol=1e-10):
+    return GasPhysics(dim=dim, gamma=1.4, smoothing=SmoothingKind.CUBIC_SPLINE, eta=ETA, alpha=1.0,
+                      beta=2.0, balsara=False, cfl=0.3, force_factor=0.25, h_tolerance=tol,
+                      h_max_iterations=100)
+
+
+def run_density(x, v, m, h, dim, tol=1e-10):
+    model = Model(dim, len(m), Precision.FLOAT64, "cpu")
+    state = State.from_initial(model, InitialConditions(x, v, np.ones(len(m)), m, h))
+    grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
+    grid(state)
+    AdaptiveSummationDensity(model, physics(dim, tol), grid)(state)
+    return state
+
+
+@pytest.mark.parametrize("dim,n", [(1, 200), (2, 300), (3, 400)])
+def test_density_matches_brute_force(dim, n):
+    x, v, m, h0 = disordered_particles(n, dim, seed=dim)
+    state = run_density(x, v, m, h0, dim)
+    h = state.h.numpy()
+    rho, omega, div, curl = reference.density(x, v, m, h, dim)
+    # same sums in another order: agreement to float64 round-off
+    np.testing.assert_allclose(state.rho.numpy(), rho, rtol=1e-12)
+    np.testing.assert_allclose(state.omega.numpy(), omega, rtol=1e-10)
+    np.testing.assert_allclose(state.div_v.numpy(), div, rtol=1e-9, atol=1e-9 * np.abs(div).max())
+    np.testing.assert_allclose(state.curl_v.numpy(), curl, rtol=1e-9, atol=1e-9 * np.abs(div).max())
+    # h solves rho h^d = m eta^d: |dh/h| < 1e-10 implies |drho/rho| < ~d * 1e-10 / Omega
+    np.testing.assert_allclose(rho, m * (ETA / h) ** dim, rtol=1e-8)
+    assert (state.h_iterations.numpy() > 1).all()  # the poor guess needed iterating
+
+
+def test_h_reach_is_largest_h_whose_support_holds_the_particle():
+    x, v, m, h0 = disordered_particles(300, 3, seed=7)
+    state = run_density(x, v, m, h0, 3)
+    _, r = reference.pair_geometry(x)
+    h = state.h.numpy()
+    expected = np.where(r < 2 * h[:, None], h[:, None], 0).max(axis=0)
+    # every pass records its trial h: a superset of what the force loop needs
+    assert (state.h_reach.numpy() >= expected).all()
+    # started from converged h (as in a run, where h changes little per step): exact
+    again = run_density(x, v, m, h, 3)
+    h = again.h.numpy()
+    expected = np.where(r < 2 * h[:, None], h[:, None], 0).max(axis=0)
+    np.testing.assert_array_equal(again.h_reach.numpy(), expected)
+
+
+def test_unconverged_iteration_is_an_error():
+    from warpsph.stages import SimulationError
+
+    x, v, m, h0 = disordered_particles(100, 2, seed=3)
+    model = Model(2, len(m), Precision.FLOAT64, "cpu")
+    state = State.from_initial(model, InitialConditions(x, v, np.ones(len(m)), m, h0 * 3))
+    grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
+    grid(state)
+    ph = GasPhysics(**{**physics(2).__dict__, "h_max_iterations": 2})
+    with pytest.raises(SimulationError, match="did not converge in 2 passes"):
+        AdaptiveSummationDensity(model, ph, grid)(state)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_hash_grid_neighbour_set_equals_brute_force(dim):
+    """Every pair with r < R_i is visited exactly once, for radii up to 3 cells."""
+    T, V = wp.float64, wp.vec3d
+    rng = np.random.default_rng(11 + dim)
+    n = 400
+    x = np.zeros((n, 3))
+    x[:, :dim] = rng.normal(size=(n, dim))
+    radius = rng.uniform(0.05, 0.6, n)
+    h = np.full(n, 0.1)
+    grid = NeighbourGrid(dim, support=2.0, scalar=T, device="cpu")
+    xa = wp.array(x, dtype=V)
+    grid.build(xa, wp.array(h, dtype=T))
+
+    @wp.kernel(module="unique", enable_backward=False)
+    def count(grid_id: wp.uint64, x: wp.array(dtype=V), radius: wp.array(dtype=T),
+              n_found: wp.array(dtype=wp.int32), id_sum: wp.array(dtype=wp.int64)):
+        i = wp.tid()
+        k = int(0)
+        s = wp.int64(0)
+        for j in wp.hash_grid_query(grid_id, x[i], radius[i]):
+            if wp.length(x[i] - x[j]) < radius[i]:
+                k += 1
+                s += wp.int64(j) * wp.int64(j) + wp.int64(1)
+        n_found[i] = k
+        id_sum[i] = s
+
+    n_found = wp.zeros(n, dtype=wp.int32)
+    id_sum = wp.zeros(n, dtype=wp.int64)
+    wp.launch(count, dim=n, inputs=[grid.id, xa, wp.array(radius, dtype=T)], outputs=[n_found, id_sum])
+    _, r = reference.pair_geometry(x)
+    inside = r < radius[:, None]
+    j = np.arange(n, dtype=np.int64)
+    np.testing.assert_array_equal(n_found.numpy(), inside.sum(axis=1))
+    np.testing.assert_array_equal(id_sum.numpy(), (inside * (j * j + 1)[None, :]).sum(axis=1))
