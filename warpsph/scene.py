@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Protocol
@@ -91,6 +92,7 @@ def load_scene(name: str) -> Scene:
             raise ConfigError(f"unknown scene {name!r}; built-in scenes: {', '.join(BUILTIN)}")
         spec = importlib.util.spec_from_file_location(f"warpsph_user_scene_{path.stem}", path)
         module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module  # dataclasses resolve annotations through it
         spec.loader.exec_module(module)
     scene = getattr(module, "SCENE", None)
     if not isinstance(scene, Scene):

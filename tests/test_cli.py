@@ -1,0 +1,104 @@
+"""The command line: list, show, run with --set, and every input error path."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from warpsph.cli import main
+
+SMALL_TUBE = ["--set", "n_left=40", "--set", "t_end=0.02", "--outputs", "2", "--quiet"]
+
+
+def test_list_names_every_scene(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    assert "shock-tube" in out and "sedov" in out
+
+
+def test_show_lists_parameters_and_stages(capsys):
+    assert main(["show", "sedov"]) == 0
+    out = capsys.readouterr().out
+    for name in ("dim", "gamma", "energy", "rho0", "p0", "n", "t_end", "alpha", "smoothing"):
+        assert f"  {name} " in out
+    stages = out.split("scheme")[1]
+    assert "density" in stages and "forces" in stages and "eos" in stages
+    for absent in ("gravity", "wall", "diffusion", "boundary"):
+        assert absent not in stages.lower()
+
+
+def test_run_with_overrides_writes_resolved_config(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", "shock-tube", "--out", str(out), "--set", "gamma=1.67",
+                 "--set", "smoothing=wendland_c2", *SMALL_TUBE]) == 0
+    config = json.loads((out / "config.json").read_text())
+    assert config["parameters"]["gamma"] == 1.67
+    assert config["parameters"]["smoothing"] == "wendland_c2"
+    assert config["physics"]["eta"] == 1.3  # resolved from auto
+    assert config["run"]["precision"] == "float32"
+    assert config["versions"]["warp"].startswith("1.")
+    assert json.loads((out / "report.json").read_text())["status"] == "completed"
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--set", "nonsense=1"], "unknown parameter 'nonsense'"),
+    (["--set", "rho_l=abc"], "expected a finite float"),
+    (["--set", "n_left=2.5"], "expected a finite int"),
+    (["--set", "rho_l=-1"], "rho_l=-1.0: must be > 0.0"),
+    (["--set", "p_r=0"], "p_r=0.0: must be > 0.0"),
+    (["--set", "t_end=0"], "t_end=0.0: must be > 0.0"),
+    (["--set", "t_end=-0.1"], "t_end=-0.1: must be > 0.0"),
+    (["--set", "n_left=1"], "n_left=1: must be >= 2"),
+    (["--set", "smoothing=gaussian"], "expected one of cubic_spline"),
+    (["--set", "x0=0.7"], "need x_min < x0 < x_max"),
+    (["--set", "rho_l"], "expected NAME=VALUE"),
+    (["--set", "v_l=-50", "--set", "v_r=50"], "generate a vacuum"),
+    (["--outputs", "0"], "--outputs 0"),
+    (["--precision", "float16"], "invalid choice"),
+])
+def test_bad_input_is_one_line_exit_2_and_no_output(tmp_path, capsys, args, message):
+    out = tmp_path / "never"
+    assert main(["run", "shock-tube", "--out", str(out), *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("warpsph: error: ") and message in err, err
+    assert not out.exists()
+
+
+def test_unknown_scene_is_an_error(capsys):
+    assert main(["run", "no-such-scene"]) == 2
+    assert "unknown scene 'no-such-scene'" in capsys.readouterr().err
+
+
+def test_sedov_rejects_a_shock_leaving_the_box(tmp_path, capsys):
+    assert main(["run", "sedov", "--out", str(tmp_path / "x"), "--set", "t_end=1"]) == 2
+    assert "beyond the box" in capsys.readouterr().err
+
+
+def test_existing_output_is_kept_unless_overwrite(tmp_path, capsys):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "precious.txt").write_text("keep me")
+    assert main(["run", "shock-tube", "--out", str(out), *SMALL_TUBE]) == 2
+    assert "not empty" in capsys.readouterr().err
+    assert (out / "precious.txt").read_text() == "keep me"
+    assert main(["run", "shock-tube", "--out", str(out), "--overwrite", *SMALL_TUBE]) == 0
+    assert not (out / "precious.txt").exists() and (out / "report.json").exists()
+
+
+def test_scene_script_runs_by_path(tmp_path):
+    """`python scenes/<name>.py` and `warpsph run path.py` reach the same scene."""
+    import warpsph.scenes.shock_tube as module
+
+    out = tmp_path / "by-path"
+    proc = subprocess.run([sys.executable, module.__file__, "--out", str(out), *SMALL_TUBE],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((out / "report.json").read_text())["scene"] == "shock-tube"
+
+
+def test_console_error_has_no_traceback():
+    proc = subprocess.run([sys.executable, "-m", "warpsph", "run", "sedov", "--set", "dim=4"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == "warpsph: error: parameter dim=4: must be <= 3"

@@ -1,0 +1,88 @@
+"""The output contract of DESIGN.md: config, report, diagnostics, VTK frames, HDF5 snapshots."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from warpsph.cli import main
+from warpsph.io.snapshot import read_snapshot
+
+OUTPUTS = 3
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("outputs") / "tube"
+    code = main(["run", "shock-tube", "--out", str(out), "--set", "n_left=60", "--set", "t_end=0.03",
+                 "--outputs", str(OUTPUTS), "--precision", "float64", "--quiet", "--render"])
+    assert code == 0
+    return out
+
+
+def test_report_fields(small_run):
+    report = json.loads((small_run / "report.json").read_text())
+    for key in ("scene", "n_particles", "steps", "t_final", "wall_time_s", "stepping_time_s",
+                "setup_time_s", "errors", "conservation", "status"):
+        assert key in report
+    assert report["status"] == "completed" and report["t_final"] == pytest.approx(0.03)
+    assert report["steps"] == sum(report["dt_limiters"].values())
+    assert report["errors"]["l1_density"] > 0
+
+
+def test_diagnostics_rows_per_step(small_run):
+    rows = list(csv.DictReader(open(small_run / "diagnostics.csv")))
+    report = json.loads((small_run / "report.json").read_text())
+    assert len(rows) == report["steps"] + 1
+    for col in ("step", "t", "dt", "dt_limiter", "mass", "momentum_x", "momentum_y", "momentum_z",
+                "kinetic_energy", "internal_energy", "potential_energy", "total_energy",
+                "rho_min", "rho_max", "h_min", "h_max"):
+        assert col in rows[0]
+    assert {r["dt_limiter"] for r in rows[1:]} <= {"cfl", "force", "output"}
+    t = np.array([float(r["t"]) for r in rows])
+    assert np.all(np.diff(t) > 0)
+
+
+def test_frames_readable_by_pyvista(small_run):
+    import pyvista as pv
+
+    from warpsph.render import read_series
+
+    series = read_series(small_run)
+    assert len(series) == OUTPUTS + 1
+    np.testing.assert_allclose([t for t, _ in series], np.linspace(0, 0.03, OUTPUTS + 1))
+    mesh = pv.read(series[-1][1])
+    for name in ("density", "pressure", "velocity", "internal_energy", "smoothing_length", "mass",
+                 "id", "kind"):
+        assert name in mesh.point_data
+    assert mesh.point_data["velocity"].shape == (mesh.n_points, 3)
+    assert mesh.n_cells == mesh.n_points
+
+
+def test_snapshots_in_gadget_layout(small_run):
+    files = sorted((small_run / "snapshots").glob("snapshot_*.h5"))
+    assert len(files) == OUTPUTS + 1
+    header, groups = read_snapshot(files[-1])
+    assert header["Time"] == pytest.approx(0.03) and header["Dimension"] == 1
+    assert header["Scene"] == "shock-tube"
+    n = header["NumPart_Total"][0]
+    part = groups["PartType0"]
+    assert part["Coordinates"].shape == (n, 3) and part["Velocities"].shape == (n, 3)
+    for name in ("Masses", "Density", "Pressure", "InternalEnergy", "SmoothingLength", "SoundSpeed",
+                 "ParticleIDs"):
+        assert part[name].shape == (n,)
+    # the final snapshot is the final state: pressure = (gamma - 1) rho u
+    np.testing.assert_allclose(part["Pressure"], 0.4 * part["Density"] * part["InternalEnergy"],
+                               rtol=1e-12)
+    assert sorted(part["ParticleIDs"]) == list(range(n))
+
+
+def test_no_temporary_files_left(small_run):
+    assert not [p for p in small_run.rglob("*") if ".tmp" in p.name]
+
+
+def test_render_writes_pngs(small_run):
+    pngs = sorted((small_run / "render").glob("density_*.png"))
+    assert pngs and pngs[-1].stat().st_size > 5000
+    assert pngs[-1].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
