@@ -35,9 +35,14 @@ def density(x, v, m, h, dim):
     return rho, omega, div, curl
 
 
-def gas_forces(x, v, m, h, rho, omega, p, c, alpha, beta, dim, eps=0.01):
-    """a_i, du_i/dt, v_sig,i of Springel & Hernquist (2002) with Monaghan (1992) viscosity."""
+def gas_forces(x, v, m, h, rho, omega, p, c, alpha, beta, dim, eps=0.01, div=None, curl=None):
+    """a_i, du_i/dt, v_sig,i of Springel & Hernquist (2002) with Monaghan (1992) viscosity;
+    with div and curl given, the viscosity carries the Balsara (1995) factor (F_i + F_j)/2."""
     n = len(m)
+    if div is None:
+        balsara = np.ones(n)
+    else:
+        balsara = np.abs(div) / (np.abs(div) + curl + 1e-4 * c / h)
     acc = np.zeros((n, 3))
     du = np.zeros(n)
     vsig = 2 * c.copy()
@@ -56,6 +61,7 @@ def gas_forces(x, v, m, h, rho, omega, p, c, alpha, beta, dim, eps=0.01):
                 hij = 0.5 * (h[i] + h[j])
                 mu = hij * vr / (r * r + eps * hij * hij)
                 visc = (-alpha * 0.5 * (c[i] + c[j]) * mu + beta * mu * mu) / (0.5 * (rho[i] + rho[j]))
+                visc *= 0.5 * (balsara[i] + balsara[j])
                 vsig[i] = max(vsig[i], c[i] + c[j] - 3 * vr / r)
             else:
                 vsig[i] = max(vsig[i], c[i] + c[j])

@@ -47,12 +47,15 @@ def test_forces_match_brute_force(dim):
     np.testing.assert_allclose(state.v_signal.numpy(), vsig, rtol=1e-12)
 
 
-def test_balsara_switch_scales_viscosity_only():
-    plain, _ = force_state(3, 200, seed=5)
-    switched, _ = force_state(3, 200, seed=5, balsara=True)
-    # the switch only lowers viscous terms: the pressure part is the same, results differ
-    assert not np.allclose(plain.accel.numpy(), switched.accel.numpy())
-    assert np.isfinite(switched.accel.numpy()).all()
+def test_balsara_switch_matches_brute_force():
+    state, f = force_state(3, 150, seed=5, balsara=True)
+    acc, du, _ = reference.gas_forces(f["x"], f["v"], f["m"], f["h"], f["rho"], f["omega"],
+                                      f["pressure"], f["sound_speed"], 1.0, 2.0, 3,
+                                      div=f["div_v"], curl=f["curl_v"])
+    plain, _ = force_state(3, 150, seed=5)
+    assert not np.allclose(plain.accel.numpy(), acc)  # the switch matters on these inputs
+    np.testing.assert_allclose(state.accel.numpy(), acc, rtol=1e-10, atol=1e-12 * np.abs(acc).max())
+    np.testing.assert_allclose(state.du_dt.numpy(), du, rtol=1e-10, atol=1e-12 * np.abs(du).max())
 
 
 @pytest.mark.parametrize("dim", [1, 2, 3])
