@@ -111,3 +111,71 @@ def density_kernel(kind: SmoothingKind, dim: int, T):
         iterations[i] = used
 
     return summation_density
+
+
+@functools.cache
+def continuity_struct(T):
+    @wp.struct
+    class ContinuityParams:
+        delta: T  # delta-SPH coefficient (0.1)
+        c0: T
+        rho0: T
+        tait_b: T  # B = c0^2 rho0 / 7
+        gravity: wp.types.vector(3, T)
+
+    return ContinuityParams
+
+
+@functools.cache
+def continuity_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool):
+    """Kernel: D rho_i / Dt = sum_j m_j v_ij . grad_i W_ij (Monaghan 1992, eq. 3.4), plus, if
+    ``diffusion``, the delta-SPH term of Molteni & Colagrossi (2009), eq. 8, with the
+    hydrostatic correction of Fourtakas et al. (2019), eq. 9, between fluid particles:
+        delta h c0 sum_j 2 (rho_j - rho_i - rho^H_ji) x_ji . grad_i W_ij / (r^2 + 0.01 h^2) m_j/rho_j,
+        rho^H_ji = rho0 ((1 + rho0 g . x_ji / B)^(1/7) - 1).
+    Fixed, uniform h. Launched over the fluid particles (stored first)."""
+    V = vector_type(T)
+    sm = smoothing(kind, dim, T)
+    dw_dr = sm.dw_dr
+    support = T(sm.support)
+    Params = continuity_struct(T)
+
+    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
+    def continuity(
+        grid: wp.uint64,
+        x: wp.array(dtype=V),
+        v: wp.array(dtype=V),
+        m: wp.array(dtype=T),
+        h: wp.array(dtype=T),
+        rho: wp.array(dtype=T),
+        particle_kind: wp.array(dtype=wp.int32),
+        params: Params,
+        drho_dt: wp.array(dtype=T),
+    ):
+        i = wp.tid()
+        xi = x[i]
+        vi = v[i]
+        hi = h[i]
+        rho_i = rho[i]
+        radius = support * hi
+        rate = T(0.0)
+        diff = T(0.0)
+        for j in wp.hash_grid_query(grid, xi, radius):
+            dx = xi - x[j]
+            r = wp.length(dx)
+            if r < radius and r > T(0.0):
+                grad = dx * (dw_dr(r, hi) / r)
+                rate += m[j] * wp.dot(vi - v[j], grad)
+                if wp.static(diffusion):
+                    if particle_kind[j] == 0:
+                        rho_j = rho[j]
+                        rho_h = params.rho0 * (wp.pow(
+                            T(1.0) + params.rho0 * wp.dot(params.gravity, -dx) / params.tait_b,
+                            T(1.0 / 7.0)) - T(1.0))
+                        diff += T(2.0) * (rho_j - rho_i - rho_h) * wp.dot(-dx, grad) / (
+                            r * r + T(0.01) * hi * hi) * m[j] / rho_j
+        if wp.static(diffusion):
+            rate += params.delta * hi * params.c0 * diff
+        drho_dt[i] = rate
+
+    return continuity

@@ -1,4 +1,4 @@
-"""Pressure force, Monaghan artificial viscosity and the energy equation of an ideal gas.
+"""Pressure force, Monaghan artificial viscosity and (for a gas) the energy equation.
 
 Springel & Hernquist (2002), eqs. 7 and 10, with grad-h factors f_i = 1 / Omega_i:
     dv_i/dt = -sum_j m_j [f_i P_i/rho_i^2 grad_i W_ij(h_i) + f_j P_j/rho_j^2 grad_i W_ij(h_j)
@@ -14,6 +14,9 @@ F_i = |div v_i| / (|div v_i| + |curl v_i| + 1e-4 c_i / h_i).
 The scalar factor of each pair is built from symmetric sums only, so thread j computes the
 same value for (j, i) as thread i for (i, j), bit for bit; with equal masses the pair forces are
 exactly opposite and total momentum is conserved to round-off.
+
+With fixed h and Omega = 1 (weakly compressible SPH) the same loop is the symmetric momentum
+equation of Monaghan (1994), eq. 2.6; the energy sum is then compiled out (``energy=False``).
 
 Also writes the signal velocity v_sig,i = max_j (c_i + c_j - 3 min(0, v_ij . x_ij / r)) of
 Monaghan (1997), eq. 4.9 / Springel (2005), eq. 13, for the Courant condition.
@@ -40,8 +43,8 @@ def viscosity_struct(T):
 
 
 @functools.cache
-def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool):
-    """Kernel: accelerations, du/dt and signal velocities of an ideal gas (gather over j)."""
+def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, energy: bool = True):
+    """Kernel: accelerations, du/dt (if ``energy``) and signal velocities (gather over j)."""
     V = vector_type(T)
     sm = smoothing(kind, dim, T)
     dw_dr = sm.dw_dr
@@ -114,10 +117,25 @@ def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool):
                 mj = m[j]
                 s = a_i * dwi + a_j * dwj + visc * dw_mean
                 acc -= dx * (mj * s / r)
-                du_pressure += mj * dwi * vr / r
-                du_viscous += mj * visc * dw_mean * vr / r
+                if wp.static(energy):
+                    du_pressure += mj * dwi * vr / r
+                    du_viscous += mj * visc * dw_mean * vr / r
         accel[i] = acc
-        du_dt[i] = a_i * du_pressure + half * du_viscous
+        if wp.static(energy):
+            du_dt[i] = a_i * du_pressure + half * du_viscous
         v_signal[i] = vsig
 
     return gas_forces
+
+
+@functools.cache
+def body_force_kernel(T):
+    """Kernel: a_i += g (gravity), over the fluid particles."""
+    V = vector_type(T)
+
+    @wp.kernel(module=module_name(T), enable_backward=False)
+    def body_force(g: V, accel: wp.array(dtype=V)):
+        i = wp.tid()
+        accel[i] = accel[i] + g
+
+    return body_force

@@ -72,7 +72,7 @@ class SedovReference:
         r_half = r0 + (p0 - half) / (p0 - p1) * (r1 - r0)
         return 0.5 * (centres[k] + r_half), float(centres[k]), float(r_half)
 
-    def errors(self, host: dict[str, np.ndarray], t: float) -> dict:
+    def errors(self, host: dict[str, np.ndarray], t: float, probes=()) -> dict:
         centres, profile = self.radial_profile(host)
         radius, r_peak, r_half = self.shock_radius(centres, profile)
         exact_radius = self.solution.shock_radius(t)

@@ -44,7 +44,7 @@ class ShockTubeReference:
     x_max: float
     support: float
 
-    def errors(self, host: dict[str, np.ndarray], t: float) -> dict:
+    def errors(self, host: dict[str, np.ndarray], t: float, probes=()) -> dict:
         x = host["x"][:, 0].astype(np.float64)
         order = np.argsort(x)
         x = x[order]

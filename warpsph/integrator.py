@@ -7,9 +7,15 @@ Step n -> n+1 (Springel 2005, sec. 4):
   4. drift x by the second dt/2 with the new v.
 The run starts with a zero-length drift and one force evaluation, so a and du/dt exist.
 
-Time step: dt = min(cfl min_i h_i / v_sig,i, force_factor min_i sqrt(h_i / |a_i|)), the
+The scalar that is integrated alongside v is u (gas, energy equation) or rho (weakly
+compressible, continuity equation). Only the first ``model.n_moving`` particles (the fluid)
+are drifted and kicked; fixed wall particles are stored after them.
+
+Time step, gas: dt = min(cfl min_i h_i / v_sig,i, force_factor min_i sqrt(h_i / |a_i|)), the
 Courant condition with the viscous signal velocity (Monaghan 1997) and the acceleration
-criterion (Monaghan 1992, sec. 10.3); the criterion that set dt is recorded.
+criterion (Monaghan 1992, sec. 10.3). Weakly compressible: Courant on c0 + max |v|, the same
+acceleration criterion and the viscous one, 0.125 h^2 / nu with the artificial viscosity's
+nu = alpha h c0 / (2 (d + 2)) (Monaghan 2005, eq. 4.7). The criterion that set dt is recorded.
 """
 
 from __future__ import annotations
@@ -36,40 +42,76 @@ class TimeStepControl:
         with np.errstate(divide="ignore", invalid="ignore"):
             dt_cfl = self.cfl * np.min(h / vsig)
             dt_force = self.force_factor * np.min(np.sqrt(h / a))
-        candidates = {"cfl": dt_cfl, "force": dt_force}
-        limiter = min(candidates, key=lambda k: candidates[k] if np.isfinite(candidates[k]) else np.inf)
-        return float(candidates[limiter]), limiter
+        return _smallest({"cfl": dt_cfl, "force": dt_force})
+
+
+def _smallest(candidates: dict[str, float]) -> tuple[float, str]:
+    limiter = min(candidates, key=lambda k: candidates[k] if np.isfinite(candidates[k]) else np.inf)
+    return float(candidates[limiter]), limiter
+
+
+@dataclass(frozen=True)
+class WeaklyCompressibleTimeStep:
+    c0: float
+    alpha: float
+    dim: int
+    n_fluid: int
+    cfl: float = 0.25
+    force_factor: float = 0.25
+
+    def __call__(self, state: State) -> tuple[float, str]:
+        n = self.n_fluid
+        h = state.h.numpy()[:n].astype(np.float64)
+        v = np.linalg.norm(state.v.numpy()[:n].astype(np.float64), axis=1)
+        a = np.linalg.norm(state.accel.numpy()[:n].astype(np.float64), axis=1)
+        h_min = float(h.min())
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dt_force = self.force_factor * np.min(np.sqrt(h / a))
+        nu = self.alpha * h_min * self.c0 / (2 * (self.dim + 2))
+        dt_visc = 0.125 * h_min * h_min / nu if nu > 0 else float("inf")
+        return _smallest({"cfl": self.cfl * h_min / (self.c0 + float(v.max())),
+                          "force": dt_force, "viscous": dt_visc})
+
+
+#: (integrated scalar, its rate, its prediction) per scheme
+INTERNAL_ENERGY = ("u", "du_dt", "u_pred")
+DENSITY = ("rho", "drho_dt", "rho_pred")
 
 
 class Leapfrog:
     """Drift-kick-drift over the arrays of a :class:`State`."""
 
-    def __init__(self, model: Model, control: TimeStepControl):
+    def __init__(self, model: Model, control, integrated: tuple[str, str, str] = INTERNAL_ENERGY):
         self.model = model
         self.control = control
+        self.integrated = integrated
+        self.n = model.n_moving
         self._drift, self._predict, self._kick = integrate_kernels(model.scalar)
 
     def describe_drift(self, first: bool) -> str:
+        q, dq, _ = self.integrated
         if first:
-            return "drift: x += dt/2 v; predict v + dt/2 a, u + dt/2 du/dt"
+            return f"drift: x += dt/2 v; predict v + dt/2 a, {q} + dt/2 {dq}"
         return "drift: x += dt/2 v (second half)"
 
     def describe_kick(self) -> str:
-        return "kick: v += dt a, u += dt du/dt"
+        q, dq, _ = self.integrated
+        return f"kick: v += dt a, {q} += dt {dq}"
 
     def drift(self, state: State, dt: float) -> None:
-        wp.launch(self._drift, dim=self.model.n, inputs=[state.v, self.model.scalar(dt)],
+        wp.launch(self._drift, dim=self.n, inputs=[state.v, self.model.scalar(dt)],
                   outputs=[state.x], device=self.model.device)
 
     def predict(self, state: State, dt: float) -> None:
-        wp.launch(self._predict, dim=self.model.n,
-                  inputs=[state.v, state.accel, state.u, state.du_dt, self.model.scalar(dt)],
-                  outputs=[state.v_pred, state.u_pred], device=self.model.device)
+        q, dq, q_pred = (getattr(state, name) for name in self.integrated)
+        wp.launch(self._predict, dim=self.n,
+                  inputs=[state.v, state.accel, q, dq, self.model.scalar(dt)],
+                  outputs=[state.v_pred, q_pred], device=self.model.device)
 
     def kick(self, state: State, dt: float) -> None:
-        wp.launch(self._kick, dim=self.model.n,
-                  inputs=[state.accel, state.du_dt, self.model.scalar(dt)],
-                  outputs=[state.v, state.u], device=self.model.device)
+        q, dq, _ = (getattr(state, name) for name in self.integrated)
+        wp.launch(self._kick, dim=self.n, inputs=[state.accel, dq, self.model.scalar(dt)],
+                  outputs=[state.v, q], device=self.model.device)
 
     def step(self, state: State, dt: float, derivatives) -> None:
         """Advance ``state`` by dt; ``derivatives()`` evaluates the forces at the half step."""

@@ -15,7 +15,7 @@ import warp as wp
 from . import __version__
 from .config import RunOptions, to_jsonable
 from .io import write_json
-from .io.report import Diagnostics, DiagnosticsRow
+from .io.report import Diagnostics, DiagnosticsRow, write_rows
 from .io.snapshot import write_snapshot
 from .io.vtk import FrameWriter
 from .scene import Scene, SceneSetup
@@ -64,13 +64,15 @@ class Simulation:
         self.out_dir = Path(out_dir)
         ic = setup.initial
         self.model = Model(dim=setup.physics.dim, n=len(ic.m), precision=options.precision,
-                           device=options.device)
+                           device=options.device, n_fluid=ic.n_fluid)
         self.state = State.from_initial(self.model, ic)
         self.scheme: Scheme = build_scheme(setup.physics, self.model)
         self.frames = FrameWriter(self.out_dir)
         self.diagnostics = Diagnostics(self.out_dir / "diagnostics.csv")
         self.snapshots_dir = self.out_dir / "snapshots"
         self.snapshots_dir.mkdir(parents=True, exist_ok=True)
+        self.probe_rows: list[dict] = []  # every step, for the reference
+        self.probe_outputs: list[dict] = []  # at output times -> probes.csv
 
     # -- force evaluation -------------------------------------------------------------------
     def derivatives(self) -> None:
@@ -85,8 +87,25 @@ class Simulation:
                 stage(self.state)
 
     # -- outputs ------------------------------------------------------------------------------
-    def write_output(self, index: int, t: float, step: int) -> None:
+    def host(self) -> dict[str, np.ndarray]:
+        """Host arrays with ``rho`` holding every particle's density (walls included)."""
         host = self.state.host()
+        host["rho"] = host[self.scheme.output_density]
+        return host
+
+    def record(self, step: int, t: float, dt: float, limiter: str, output: bool) -> None:
+        """Diagnostics row and probe values of the current state."""
+        host = self.state.host()
+        self.diagnostics.record(DiagnosticsRow.of(host, self.model.n_moving, self.scheme.energies,
+                                                  step, t, dt, limiter))
+        if self.setup.probes is not None:
+            row = {"t": t, **self.setup.probes(host, self.model.n_moving)}
+            self.probe_rows.append(row)
+            if output:
+                self.probe_outputs.append(row)
+
+    def write_output(self, index: int, t: float, step: int) -> None:
+        host = self.host()
         fields = {
             "density": host["rho"], "pressure": host["pressure"], "velocity": host["v"],
             "internal_energy": host["u"], "smoothing_length": host["h"], "mass": host["m"],
@@ -96,10 +115,13 @@ class Simulation:
         write_snapshot(self.snapshots_dir / f"snapshot_{index:05d}.h5", host, time=t, step=step,
                        dim=self.model.dim, scene=self.scene.name)
         self.diagnostics.flush()
+        if self.probe_outputs:
+            write_rows(self.out_dir / "probes.csv", self.probe_outputs)
 
     def check_finite(self, step: int, t: float) -> None:
         s = self.state
-        arrays = [s.x.numpy(), s.v.numpy(), s.u.numpy(), s.rho.numpy(), s.h.numpy()]
+        arrays = [s.x.numpy(), s.v.numpy(), s.u.numpy(), s.rho.numpy(), s.h.numpy(),
+                  s.pressure.numpy()]
         if all(np.isfinite(a.sum()) for a in arrays):
             return
         bad = np.zeros(self.model.n, dtype=bool)
@@ -130,8 +152,8 @@ class Simulation:
             setup_time = time.perf_counter() - wall_start
             compile_time = time.perf_counter() - compile_start
             self.check_finite(0, 0.0)
-            self.diagnostics.record(DiagnosticsRow.of(self.state, step, t, 0.0, "initial"))
             self.refresh()
+            self.record(0, 0.0, 0.0, "initial", output=True)
             self.write_output(0, 0.0, 0)
             next_output = 1
             step_start = time.perf_counter()
@@ -149,10 +171,12 @@ class Simulation:
                 t = times[next_output] if limiter == "output" else t + dt
                 limiters[limiter] += 1
                 self.check_finite(step, t)
-                self.diagnostics.record(DiagnosticsRow.of(self.state, step, t, dt, limiter))
-                progress(step, t, dt, limiter)
-                if limiter == "output":
+                output = limiter == "output"
+                if output:
                     self.refresh()
+                self.record(step, t, dt, limiter, output)
+                progress(step, t, dt, limiter)
+                if output:
                     self.write_output(next_output, t, step)
                     next_output += 1
             stepping_time = time.perf_counter() - step_start
@@ -165,7 +189,7 @@ class Simulation:
 
         errors = {}
         if status == "completed" and self.setup.reference is not None:
-            errors = self.setup.reference.errors(self.state.host(), t)
+            errors = self.setup.reference.errors(self.host(), t, self.probe_rows)
         report = {
             "scene": self.scene.name,
             "status": status,

@@ -16,7 +16,7 @@ from typing import Any, Callable, Protocol
 import numpy as np
 
 from .config import ConfigError, SmoothingKind, param
-from .scheme import GasPhysics
+from .scheme import GasPhysics, WeaklyCompressiblePhysics
 from .state import InitialConditions
 
 BUILTIN = {
@@ -30,17 +30,20 @@ DEFAULT_ETA = {SmoothingKind.CUBIC_SPLINE: 1.2, SmoothingKind.WENDLAND_C2: 1.3,
 
 
 class Reference(Protocol):
-    """A scene's exact or experimental reference."""
+    """A scene's exact or experimental reference: errors of the final state (host arrays,
+    fluid first) and of the probe series (one dict per step)."""
 
-    def errors(self, host: dict[str, np.ndarray], t: float) -> dict[str, Any]: ...
+    def errors(self, host: dict[str, np.ndarray], t: float, probes: list[dict]) -> dict[str, Any]: ...
 
 
 @dataclass(frozen=True)
 class SceneSetup:
     initial: InitialConditions
-    physics: GasPhysics
+    physics: GasPhysics | WeaklyCompressiblePhysics
     t_end: float
     reference: Reference | None = None
+    #: (host arrays, n_fluid) -> {name: value}, recorded every step, written at outputs
+    probes: Callable[[dict, int], dict] | None = None
 
 
 @dataclass(frozen=True)

@@ -6,9 +6,10 @@ import numpy as np
 import warp as wp
 
 from .config import SmoothingKind
-from .kernels.density import density_kernel, density_struct
-from .kernels.eos import ideal_gas_kernel
-from .kernels.forces import gas_force_kernel, viscosity_struct
+from .kernels.boundary import adami_wall_kernel, wall_struct
+from .kernels.density import continuity_kernel, continuity_struct, density_kernel, density_struct
+from .kernels.eos import ideal_gas_kernel, tait_kernel
+from .kernels.forces import body_force_kernel, gas_force_kernel, viscosity_struct
 from .kernels.smoothing import SUPPORT
 from .neighbours import NeighbourGrid
 from .state import Model, State
@@ -86,15 +87,21 @@ class IdealGasEOS:
                   outputs=[state.pressure, state.sound_speed], device=self.model.device)
 
 
-class GasForces:
+class PairForces:
+    """Symmetric pressure force + Monaghan viscosity (+ energy equation for a gas)."""
+
     name = "forces"
     refresh_on_output = False
 
-    def __init__(self, model: Model, physics, grid: BuildNeighbourGrid):
+    def __init__(self, model: Model, physics, grid: BuildNeighbourGrid, *, energy: bool,
+                 density_field: str):
         self.model = model
         self.grid = grid.grid
         self.physics = physics
-        self.kernel = gas_force_kernel(physics.smoothing, model.dim, model.scalar, physics.balsara)
+        self.energy = energy
+        self.density_field = density_field
+        self.kernel = gas_force_kernel(physics.smoothing, model.dim, model.scalar,
+                                       getattr(physics, "balsara", False), energy)
         p = viscosity_struct(model.scalar)()
         p.alpha = model.scalar(physics.alpha)
         p.beta = model.scalar(physics.beta)
@@ -103,13 +110,124 @@ class GasForces:
 
     def describe(self) -> str:
         ph = self.physics
-        switch = " with Balsara switch" if ph.balsara else ""
-        return (f"symmetric pressure force with grad-h terms, Monaghan viscosity alpha = {ph.alpha:g}, "
-                f"beta = {ph.beta:g}{switch}, energy equation du/dt")
+        switch = " with Balsara switch" if getattr(ph, "balsara", False) else ""
+        if self.energy:
+            return (f"symmetric pressure force with grad-h terms, Monaghan viscosity alpha = "
+                    f"{ph.alpha:g}, beta = {ph.beta:g}{switch}, energy equation du/dt")
+        return (f"symmetric pressure force, Monaghan viscosity alpha = {ph.alpha:g}, "
+                f"beta = {ph.beta:g}")
 
     def __call__(self, state: State) -> None:
-        wp.launch(self.kernel, dim=self.model.n,
+        rho = getattr(state, self.density_field)
+        # walls, stored after the fluid, get no acceleration: launch over the moving particles
+        wp.launch(self.kernel, dim=self.model.n_moving,
                   inputs=[self.grid.id, state.x, state.v_pred, state.m, state.h, state.h_reach,
-                          state.rho, state.omega, state.pressure, state.sound_speed, state.div_v,
+                          rho, state.omega, state.pressure, state.sound_speed, state.div_v,
                           state.curl_v, self.params],
                   outputs=[state.accel, state.du_dt, state.v_signal], device=self.model.device)
+
+
+def GasForces(model: Model, physics, grid: BuildNeighbourGrid) -> PairForces:
+    return PairForces(model, physics, grid, energy=True, density_field="rho")
+
+
+class TaitEOS:
+    name = "eos"
+    refresh_on_output = True
+
+    def __init__(self, model: Model, physics):
+        self.model = model
+        self.physics = physics
+        self.kernel = tait_kernel(model.scalar)
+
+    def describe(self) -> str:
+        ph = self.physics
+        return (f"Tait P = B ((rho/rho0)^7 - 1), B = c0^2 rho0 / 7, c0 = {ph.c0:.4g}, "
+                f"rho0 = {ph.rho0:g}")
+
+    def __call__(self, state: State) -> None:
+        T = self.model.scalar
+        wp.launch(self.kernel, dim=self.model.n_moving,
+                  inputs=[state.rho_pred, T(self.physics.rho0), T(self.physics.c0)],
+                  outputs=[state.pressure, state.sound_speed], device=self.model.device)
+
+
+def _tait_b(physics) -> float:
+    return physics.c0**2 * physics.rho0 / 7.0
+
+
+class AdamiWalls:
+    name = "walls"
+    refresh_on_output = True
+
+    def __init__(self, model: Model, physics, grid: BuildNeighbourGrid):
+        self.model = model
+        self.grid = grid.grid
+        self.kernel = adami_wall_kernel(physics.smoothing, model.dim, model.scalar)
+        T = model.scalar
+        p = wall_struct(T)()
+        p.rho0, p.c0, p.tait_b = T(physics.rho0), T(physics.c0), T(_tait_b(physics))
+        p.gravity = model.vector(*physics.gravity)
+        self.params = p
+
+    def describe(self) -> str:
+        return ("fixed wall particles: pressure extrapolated from the fluid with the hydrostatic "
+                "term (Adami, Hu & Adams 2012), density from the inverse Tait equation")
+
+    def __call__(self, state: State) -> None:
+        n_wall = self.model.n - self.model.n_moving
+        if n_wall:
+            wp.launch(self.kernel, dim=n_wall,
+                      inputs=[self.grid.id, state.x, state.h, state.kind, self.model.n_moving,
+                              self.params],
+                      outputs=[state.rho_pred, state.pressure, state.sound_speed],
+                      device=self.model.device)
+
+
+class ContinuityDensity:
+    name = "continuity"
+    refresh_on_output = False
+
+    def __init__(self, model: Model, physics, grid: BuildNeighbourGrid):
+        self.model = model
+        self.grid = grid.grid
+        self.physics = physics
+        self.kernel = continuity_kernel(physics.smoothing, model.dim, model.scalar,
+                                        physics.delta > 0)
+        T = model.scalar
+        p = continuity_struct(T)()
+        p.delta, p.c0, p.rho0 = T(physics.delta), T(physics.c0), T(physics.rho0)
+        p.tait_b = T(_tait_b(physics))
+        p.gravity = model.vector(*physics.gravity)
+        self.params = p
+
+    def describe(self) -> str:
+        if self.physics.delta > 0:
+            return (f"continuity equation D rho/Dt with delta-SPH density diffusion, delta = "
+                    f"{self.physics.delta:g} (Molteni & Colagrossi 2009, hydrostatic correction of "
+                    "Fourtakas et al. 2019); fixed h")
+        return "continuity equation D rho/Dt; fixed h"
+
+    def __call__(self, state: State) -> None:
+        wp.launch(self.kernel, dim=self.model.n_moving,
+                  inputs=[self.grid.id, state.x, state.v_pred, state.m, state.h, state.rho_pred,
+                          state.kind, self.params],
+                  outputs=[state.drho_dt], device=self.model.device)
+
+
+class Gravity:
+    name = "gravity"
+    refresh_on_output = False
+
+    def __init__(self, model: Model, gravity: tuple[float, float, float]):
+        self.model = model
+        self.gravity = gravity
+        self.kernel = body_force_kernel(model.scalar)
+
+    def describe(self) -> str:
+        return f"gravity a += g, g = {tuple(float(g) for g in self.gravity)}"
+
+    def __call__(self, state: State) -> None:
+        wp.launch(self.kernel, dim=self.model.n_moving,
+                  inputs=[self.model.vector(*self.gravity)], outputs=[state.accel],
+                  device=self.model.device)

@@ -21,6 +21,12 @@ class Model:
     n: int
     precision: Precision
     device: str
+    n_fluid: int | None = None  # fluid particles come first; None: all of them
+
+    @property
+    def n_moving(self) -> int:
+        """Particles the integrator moves: the fluid, stored before the fixed walls."""
+        return self.n if self.n_fluid is None else self.n_fluid
 
     @property
     def scalar(self):
@@ -44,7 +50,8 @@ class InitialConditions:
     u: np.ndarray
     m: np.ndarray
     h: np.ndarray
-    kind: np.ndarray | None = None
+    kind: np.ndarray | None = None  # 0 fluid, 1 boundary; None: all fluid
+    rho: np.ndarray | None = None  # initial density where it is integrated (continuity)
 
     def __post_init__(self):
         n = len(self.m)
@@ -54,6 +61,14 @@ class InitialConditions:
         for name in ("u", "h"):
             if getattr(self, name).shape != (n,):
                 raise ValueError(f"{name} must have shape ({n},)")
+        if self.kind is not None and np.any(np.diff(self.kind) < 0):
+            raise ValueError("fluid particles (kind 0) must come before boundary particles")
+        if self.rho is not None and self.rho.shape != (n,):
+            raise ValueError(f"rho must have shape ({n},)")
+
+    @property
+    def n_fluid(self) -> int:
+        return len(self.m) if self.kind is None else int(np.count_nonzero(self.kind == FLUID))
 
 
 @dataclass
@@ -80,6 +95,8 @@ class State:
     v_signal: wp.array  # max signal velocity over neighbours
     h_reach: wp.array  # largest h_j of any j whose support holds i
     h_iterations: wp.array  # Newton passes used by the last density evaluation (-1: failed)
+    drho_dt: wp.array  # continuity equation (weakly compressible scheme)
+    rho_pred: wp.array  # density predicted to the force evaluation time (continuity scheme)
 
     @classmethod
     def from_initial(cls, model: Model, ic: InitialConditions) -> State:
@@ -99,10 +116,11 @@ class State:
             x=vector(ic.x), v=vector(ic.v), u=scalar(ic.u), m=scalar(ic.m), h=scalar(ic.h),
             id=wp.array(np.arange(n, dtype=np.int32), dtype=wp.int32, device=dev),
             kind=wp.array(kind, dtype=wp.int32, device=dev),
-            rho=scalar(), pressure=scalar(), sound_speed=scalar(), accel=vector(), du_dt=scalar(),
+            rho=scalar(ic.rho), pressure=scalar(), sound_speed=scalar(), accel=vector(), du_dt=scalar(),
             v_pred=vector(ic.v), u_pred=scalar(ic.u), omega=scalar(np.ones(n)), div_v=scalar(),
             curl_v=scalar(), v_signal=scalar(), h_reach=scalar(),
             h_iterations=wp.zeros(n, dtype=wp.int32, device=dev),
+            drho_dt=scalar(), rho_pred=scalar(ic.rho),
         )
 
     def host(self) -> dict[str, np.ndarray]:

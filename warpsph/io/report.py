@@ -32,16 +32,19 @@ class DiagnosticsRow:
     h_max: float
 
     @classmethod
-    def of(cls, state, step: int, t: float, dt: float, limiter: str) -> DiagnosticsRow:
-        m = state.m.numpy().astype(np.float64)
-        v = state.v.numpy().astype(np.float64)
-        u = state.u.numpy().astype(np.float64)
-        rho, h = state.rho.numpy(), state.h.numpy()
+    def of(cls, host: dict[str, np.ndarray], n_fluid: int, energies, step: int, t: float,
+           dt: float, limiter: str) -> DiagnosticsRow:
+        """Totals over the fluid (the first ``n_fluid`` particles); ``energies(host, n)`` gives
+        the scheme's (internal, potential) energy."""
+        m = host["m"][:n_fluid].astype(np.float64)
+        v = host["v"][:n_fluid].astype(np.float64)
+        rho, h = host["rho"][:n_fluid], host["h"][:n_fluid]
         p = m @ v
         kinetic = 0.5 * float(m @ np.einsum("ij,ij->i", v, v))
-        internal = float(m @ u)
+        internal, potential = energies(host, n_fluid)
         return cls(step, t, dt, limiter, float(m.sum()), *map(float, p),
-                   float(m @ np.linalg.norm(v, axis=1)), kinetic, internal, 0.0, kinetic + internal,
+                   float(m @ np.linalg.norm(v, axis=1)), kinetic, internal, potential,
+                   kinetic + internal + potential,
                    float(rho.min()), float(rho.max()), float(h.min()), float(h.max()))
 
 
@@ -85,3 +88,13 @@ class Diagnostics:
             "definitions": "momentum: |sum m v - (sum m v)_0| / sum m |v|; energy: "
                            "|E - E_0| / |E_0|, E = kinetic + internal + potential",
         }
+
+
+def write_rows(path: Path, rows: list[dict]) -> None:
+    """A list of same-keyed dicts as CSV, atomically."""
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+            writer.writeheader()
+            for row in rows:
+                writer.writerow({k: f"{v:.10g}" if isinstance(v, float) else v for k, v in row.items()})
