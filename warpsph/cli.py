@@ -73,7 +73,8 @@ def cmd_show(args) -> int:
     for name, value, unit, doc in describe(params):
         print(f"  {name:18s} {value:>14s}  {unit:16s} {doc}")
     setup = scene.setup(params)
-    model = Model(setup.physics.dim, len(setup.initial.m), Precision.FLOAT32, "cpu")
+    model = Model(setup.physics.dim, len(setup.initial.m), Precision.FLOAT32, "cpu",
+                  n_fluid=setup.initial.n_fluid)
     print(f"\nscheme ({type(setup.physics).__name__}, {model.n} particles at the defaults):")
     for k, line in enumerate(build_scheme(setup.physics, model).stage_lines(), 1):
         print(f"  {k}. {line}")

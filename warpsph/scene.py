@@ -7,6 +7,7 @@ other Python file defining ``SCENE`` can be run by path.
 from __future__ import annotations
 
 import importlib
+import math
 import importlib.util
 import sys
 from dataclasses import dataclass
@@ -22,6 +23,8 @@ from .state import InitialConditions
 BUILTIN = {
     "shock-tube": "warpsph.scenes.shock_tube",
     "sedov": "warpsph.scenes.sedov",
+    "dam-break": "warpsph.scenes.dam_break",
+    "hydrostatic": "warpsph.scenes.hydrostatic",
 }
 
 #: default eta = h (rho/m)^(1/d) per smoothing function (neighbour target)
@@ -83,6 +86,58 @@ class GasNumerics:
                           alpha=self.alpha, beta=self.beta, balsara=self.balsara, cfl=self.cfl,
                           force_factor=self.force_factor, h_tolerance=self.h_tolerance,
                           h_max_iterations=self.h_max_iterations)
+
+
+@dataclass(frozen=True)
+class WaterNumerics:
+    """Numerical parameters shared by the free-surface (weakly compressible) scenes."""
+
+    smoothing: SmoothingKind = param(SmoothingKind.WENDLAND_C2, "smoothing function: "
+                                     + ", ".join(k.value for k in SmoothingKind))
+    eta: float = param(1.5, "fixed h = eta dx", gt=0.5, le=3.0)
+    alpha: float = param(0.02, "Monaghan viscosity alpha (no beta)", ge=0.0, le=1.0)
+    delta: float = param(0.1, "delta-SPH density diffusion coefficient", ge=0.0, le=1.0)
+    c0_factor: float = param(10.0, "c0 = c0_factor sqrt(2 g H), H the water height", gt=1.0)
+    cfl: float = param(0.25, "Courant factor on h / (c0 + max |v|)", gt=0.0, le=1.0)
+    force_factor: float = param(0.25, "factor of the acceleration criterion sqrt(h/|a|)", gt=0.0,
+                                le=1.0)
+    rho0: float = param(1000.0, "reference density", "kg/m^d", gt=0.0)
+    g: float = param(9.81, "gravity", "m/s^2", gt=0.0)
+
+    def water_physics(self, dim: int, height: float) -> WeaklyCompressiblePhysics:
+        gravity = [0.0, 0.0, 0.0]
+        gravity[dim - 1] = -self.g
+        return WeaklyCompressiblePhysics(
+            dim=dim, smoothing=self.smoothing, rho0=self.rho0,
+            c0=self.c0_factor * math.sqrt(2.0 * self.g * height), gravity=tuple(gravity),
+            alpha=self.alpha, delta=self.delta, cfl=self.cfl, force_factor=self.force_factor)
+
+    def wall_layers(self) -> int:
+        """Enough wall layers to fill the kernel support of a fluid particle at the wall."""
+        from .kernels.smoothing import SUPPORT
+
+        return math.ceil(SUPPORT[self.smoothing] * self.eta - 1e-9)
+
+    def hydrostatic_column(self, physics: WeaklyCompressiblePhysics, z: np.ndarray,
+                           surface: float) -> np.ndarray:
+        """Density of water at rest at heights z below a free surface (inverse Tait)."""
+        b = physics.c0**2 * physics.rho0 / 7.0
+        return physics.rho0 * (1.0 + physics.rho0 * self.g * (surface - z) / b) ** (1.0 / 7.0)
+
+
+def water_initial(numerics: WaterNumerics, physics: WeaklyCompressiblePhysics, fluid: np.ndarray,
+                  walls: np.ndarray, dx: float, surface: float) -> InitialConditions:
+    """Fluid at hydrostatic density below ``surface`` followed by wall particles, at rest."""
+    dim = physics.dim
+    x = np.concatenate([fluid, walls])
+    n, n_fluid = len(x), len(fluid)
+    kind = np.zeros(n, dtype=np.int32)
+    kind[n_fluid:] = 1
+    rho = np.full(n, physics.rho0)
+    rho[:n_fluid] = numerics.hydrostatic_column(physics, fluid[:, dim - 1], surface)
+    return InitialConditions(x=x, v=np.zeros((n, 3)), u=np.zeros(n),
+                             m=np.full(n, physics.rho0 * dx**dim), h=np.full(n, numerics.eta * dx),
+                             kind=kind, rho=rho)
 
 
 def load_scene(name: str) -> Scene:

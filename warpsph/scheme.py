@@ -119,7 +119,8 @@ def build_scheme(physics: GasPhysics | WeaklyCompressiblePhysics, model: Model) 
             derivatives += (stages.AdamiWalls(model, physics, grid),)
         derivatives += (
             stages.ContinuityDensity(model, physics, grid),
-            stages.PairForces(model, physics, grid, energy=False, density_field="rho_pred"),
+            stages.PairForces(model, physics, grid, energy=False, density_field="rho_pred",
+                              reach_field="h"),
         )
         if any(physics.gravity):
             derivatives += (stages.Gravity(model, physics.gravity),)

@@ -94,12 +94,13 @@ class PairForces:
     refresh_on_output = False
 
     def __init__(self, model: Model, physics, grid: BuildNeighbourGrid, *, energy: bool,
-                 density_field: str):
+                 density_field: str, reach_field: str):
         self.model = model
         self.grid = grid.grid
         self.physics = physics
         self.energy = energy
-        self.density_field = density_field
+        self.density_field = density_field  # rho (summation) or rho_pred (continuity)
+        self.reach_field = reach_field  # h_reach (adaptive h) or h (fixed, uniform h)
         self.kernel = gas_force_kernel(physics.smoothing, model.dim, model.scalar,
                                        getattr(physics, "balsara", False), energy)
         p = viscosity_struct(model.scalar)()
@@ -119,16 +120,17 @@ class PairForces:
 
     def __call__(self, state: State) -> None:
         rho = getattr(state, self.density_field)
+        reach = getattr(state, self.reach_field)
         # walls, stored after the fluid, get no acceleration: launch over the moving particles
         wp.launch(self.kernel, dim=self.model.n_moving,
-                  inputs=[self.grid.id, state.x, state.v_pred, state.m, state.h, state.h_reach,
+                  inputs=[self.grid.id, state.x, state.v_pred, state.m, state.h, reach,
                           rho, state.omega, state.pressure, state.sound_speed, state.div_v,
                           state.curl_v, self.params],
                   outputs=[state.accel, state.du_dt, state.v_signal], device=self.model.device)
 
 
 def GasForces(model: Model, physics, grid: BuildNeighbourGrid) -> PairForces:
-    return PairForces(model, physics, grid, energy=True, density_field="rho")
+    return PairForces(model, physics, grid, energy=True, density_field="rho", reach_field="h_reach")
 
 
 class TaitEOS:

@@ -69,3 +69,50 @@ def gas_forces(x, v, m, h, rho, omega, p, c, alpha, beta, dim, eps=0.01, div=Non
             acc[i] -= m[j] * (A[i] * dwi + A[j] * dwj + visc * dwbar) * d / r
             du[i] += A[i] * m[j] * dwi * vr / r + 0.5 * m[j] * visc * dwbar * vr / r
     return acc, du, vsig
+
+
+def wendland_c2(r, h, dim):
+    """Wendland C2 (2-D/3-D) W and dW/dr with support 2h (Dehnen & Aly 2012, table 1)."""
+    C = {2: 7.0 / np.pi, 3: 21.0 / (2.0 * np.pi)}[dim]
+    H = 2.0 * h
+    s = r / H
+    a = np.maximum(1.0 - s, 0.0)
+    return C / H**dim * a**4 * (1 + 4 * s), C / H ** (dim + 1) * (-20.0 * s * a**3)
+
+
+def continuity(x, v, m, h, rho, kind, c0, rho0, g, delta, dim):
+    """D rho_i/Dt with the delta-SPH term (Molteni & Colagrossi 2009; Fourtakas 2019), fluid i."""
+    b = c0**2 * rho0 / 7.0
+    out = np.zeros(len(m))
+    for i in np.flatnonzero(kind == 0):
+        d = x[i] - x
+        r = np.linalg.norm(d, axis=1)
+        near = (r > 0) & (r < 2 * h[i])
+        dw = wendland_c2(r[near], h[i], dim)[1]
+        grad = d[near] * (dw / r[near])[:, None]
+        rate = np.sum(m[near] * np.einsum("ij,ij->i", v[i] - v[near], grad))
+        fluid = kind[near] == 0
+        xji = -d[near]
+        rho_h = rho0 * ((1 + rho0 * (xji @ g) / b) ** (1 / 7) - 1)
+        psi = 2 * (rho[near] - rho[i] - rho_h) * np.einsum("ij,ij->i", xji, grad) / (
+            r[near] ** 2 + 0.01 * h[i] ** 2)
+        out[i] = rate + delta * h[i] * c0 * np.sum((psi * m[near] / rho[near])[fluid])
+    return out
+
+
+def adami_walls(x, h, kind, rho, p, c0, rho0, g, dim):
+    """Wall pressure, density and sound speed of Adami et al. (2012), eq. 27, floored at 0."""
+    b = c0**2 * rho0 / 7.0
+    pw, rw, cw = p.copy(), rho.copy(), np.zeros(len(p))
+    for k in np.flatnonzero(kind == 1):
+        d = x[k] - x
+        r = np.linalg.norm(d, axis=1)
+        f = (kind == 0) & (r < 2 * h[k])
+        w = wendland_c2(r[f], h[k], dim)[0]
+        value = 0.0
+        if w.sum() > 0:
+            value = max((np.sum(p[f] * w) + g @ np.sum(d[f] * (rho[f] * w)[:, None], axis=0)) / w.sum(), 0.0)
+        pw[k] = value
+        rw[k] = rho0 * (value / b + 1) ** (1 / 7)
+        cw[k] = c0 * (rw[k] / rho0) ** 3
+    return pw, rw, cw

@@ -1,0 +1,96 @@
+"""Still water in a tank under gravity (2-D or 3-D): the hydrostatic pressure must be kept.
+
+The water starts at rest with the hydrostatic density of the Tait equation; the run checks what
+remains after the start-up transient: the pressure against rho0 g (depth - z), the largest speed
+against sqrt(g depth), and the free-surface height (its particles' centres + dx/2).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from warpsph.config import ConfigError, param
+from warpsph.geometry import lattice, tank_walls
+from warpsph.scene import Scene, SceneSetup, WaterNumerics, water_initial
+
+
+@dataclass(frozen=True)
+class HydrostaticParams(WaterNumerics):
+    alpha: float = param(0.05, "Monaghan viscosity alpha (no beta)", ge=0.0, le=1.0)
+    dim: int = param(2, "dimension (2 or 3)", ge=2, le=3)
+    depth: float = param(0.5, "water depth", "m", gt=0.0)
+    tank_length: float = param(1.0, "tank length (and width in 3-D)", "m", gt=0.0)
+    dx: float = param(0.02, "particle spacing", "m", gt=0.0)
+    t_end: float = param(2.0, "end time", "s", gt=0.0)
+
+
+@dataclass(frozen=True)
+class HydrostaticProbe:
+    dx: float
+    dim: int
+
+    def __call__(self, host: dict[str, np.ndarray], n_fluid: int) -> dict:
+        x = host["x"][:n_fluid].astype(np.float64)
+        v = np.linalg.norm(host["v"][:n_fluid].astype(np.float64), axis=1)
+        return {"v_max": float(v.max()), "surface": float(x[:, self.dim - 1].max()) + 0.5 * self.dx}
+
+
+@dataclass(frozen=True)
+class HydrostaticReference:
+    depth: float
+    rho0: float
+    g: float
+    h: float
+    dx: float
+    dim: int
+
+    def errors(self, host: dict[str, np.ndarray], t: float, probes: list[dict]) -> dict:
+        fluid = host["kind"] == 0
+        z = host["x"][fluid, self.dim - 1].astype(np.float64)
+        p = host["pressure"][fluid].astype(np.float64)
+        below = self.depth - z > 2.0 * self.h
+        exact = self.rho0 * self.g * (self.depth - z[below])
+        rel = np.abs(p[below] - exact) / exact
+        last = probes[-1]
+        late = [r for r in probes if r["t"] >= 0.5 * t]  # the second half of the run
+        return {
+            "pressure_rel_error_max": float(rel.max()),
+            "pressure_rel_error_mean": float(rel.mean()),
+            "pressure_bottom_rel_error": float(np.abs(p[below] - exact).max() / (self.rho0 * self.g * self.depth)),
+            "v_max_over_sqrt_g_depth": last["v_max"] / math.sqrt(self.g * self.depth),
+            "v_max_late_over_sqrt_g_depth": max(r["v_max"] for r in late) / math.sqrt(self.g * self.depth),
+            "surface_error_over_dx": (last["surface"] - self.depth) / self.dx,
+            "definitions": "pressure error |p - rho0 g (depth - z)| / (rho0 g (depth - z)) over fluid "
+                           "deeper than 2h; v_max at t_end (and over the second half of the run) over "
+                           "sqrt(g depth); surface = highest fluid particle + dx/2, minus depth, in dx",
+        }
+
+
+def setup(p: HydrostaticParams) -> SceneSetup:
+    d = p.dim
+    if p.depth / p.dx < 8 or p.tank_length / p.dx < 4:
+        raise ConfigError(f"hydrostatic: dx = {p.dx} is too coarse for the tank")
+    physics = p.water_physics(d, p.depth)
+    size = [p.tank_length] * (d - 1) + [p.depth]
+    fluid = lattice([0.0] * d, size, p.dx, d)
+    walls = tank_walls(size[:-1] + [1.5 * p.depth], p.dx, p.wall_layers(), d)
+    ic = water_initial(p, physics, fluid, walls, p.dx, surface=p.depth)
+    ref = HydrostaticReference(p.depth, p.rho0, p.g, p.eta * p.dx, p.dx, d)
+    return SceneSetup(ic, physics, p.t_end, ref, probes=HydrostaticProbe(p.dx, d))
+
+
+SCENE = Scene(
+    name="hydrostatic",
+    summary="still water in a tank under gravity: hydrostatic pressure, no motion",
+    parameters=HydrostaticParams,
+    setup=setup,
+)
+
+if __name__ == "__main__":
+    from warpsph.cli import main
+
+    sys.exit(main(["run", __file__, *sys.argv[1:]]))
