@@ -102,3 +102,27 @@ def test_console_error_has_no_traceback():
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     assert proc.stderr.strip() == "warpsph: error: parameter dim=4: must be <= 3"
+
+
+def test_show_dam_break_has_no_energy_equation_or_adaptive_h(capsys):
+    assert main(["show", "dam-break"]) == 0
+    stages = capsys.readouterr().out.split("scheme")[1]
+    for present in ("walls", "continuity", "gravity", "Tait", "delta-SPH"):
+        assert present in stages
+    for absent in ("energy equation", "du/dt", "Newton", "grad-h", "adaptive"):
+        assert absent not in stages
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--set", "dx=0.5"], "fewer than 4 particles"),
+    (["--set", "column_width=5"], "smaller than tank_length"),
+    (["--set", "column_height=4"], "below tank_height"),
+    (["--set", "dim=3", "--set", "column_depth=2"], "must not exceed tank_width"),
+    (["--set", "g=-9.81"], "g=-9.81: must be > 0.0"),
+])
+def test_dam_break_bad_input(tmp_path, capsys, args, message):
+    out = tmp_path / "never"
+    assert main(["run", "dam-break", "--out", str(out), *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err
+    assert not out.exists()

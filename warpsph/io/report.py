@@ -85,8 +85,12 @@ class Diagnostics:
             "momentum_rel_error_max": max(momentum_error(r) for r in self.rows),
             "energy_rel_change": abs(last.total_energy - first.total_energy) / scale,
             "energy_rel_change_max": float(np.max(np.abs(energy - first.total_energy)) / scale),
+            "energy_rel_growth_max": float(np.max(energy - first.total_energy) / scale),
+            "rho_min_run": float(min(r.rho_min for r in self.rows)),
+            "rho_max_run": float(max(r.rho_max for r in self.rows)),
             "definitions": "momentum: |sum m v - (sum m v)_0| / sum m |v|; energy: "
-                           "|E - E_0| / |E_0|, E = kinetic + internal + potential",
+                           "|E - E_0| / |E_0| (growth: signed), E = kinetic + internal + potential; "
+                           "rho_min/max_run: over every step, fluid only",
         }
 
 
