@@ -62,12 +62,13 @@ def render_run(run_dir: Path, field: str = "density", every: int = 1,
         label = field.replace("_", " ") + (" |v|" if field == "velocity" else "")
         plotter.add_mesh(pv.PolyData(fluid.points), scalars=scalars(fluid), clim=clim,
                          cmap="viridis", point_size=size, render_points_as_spheres=True,
-                         scalar_bar_args=dict(title=label, color="black", vertical=True))
-        if (kind == 1).any():
+                         scalar_bar_args=dict(title=label, color="black", vertical=True, fmt="%.5g"))
+        if (kind == 1).any():  # walls: grey, see-through in 3-D so they do not hide the fluid
             walls = mesh.extract_points(kind == 1, adjacent_cells=False)
             plotter.add_mesh(pv.PolyData(walls.points), color="grey", point_size=size,
-                             render_points_as_spheres=True)
-        plotter.add_text(f"t = {t:.4g}", position="upper_left", color="black", font_size=14)
+                             render_points_as_spheres=True, opacity=1.0 if flat else 0.08)
+        plotter.add_text(f"t = {t:.4g}", position=(20, window_size[1] - 50), color="black",
+                         font_size=14)
         if flat:
             plotter.view_xy()
         else:
