@@ -100,6 +100,29 @@ class MartinMoyceReference:
         return out
 
 
+    def plot(self, plt, host: dict[str, np.ndarray], t: float, probes: list[dict]):
+        """Front Z(T) as run and time-aligned, Martin & Moyce's points and Ritter's bound."""
+        errors = self.errors(host, t, probes)
+        t_sph = np.array([p["t"] for p in probes])
+        T = t_sph * math.sqrt(self.n_squared * self.g / self.a)
+        Z = np.array([p["front_x"] for p in probes]) / self.a
+        fig, ax = plt.subplots(figsize=(8, 5))
+        ax.plot(T, 1.0 + 2.0 * T, "k:", lw=1, label="Ritter, dry bed: 1 + 2T")
+        ax.plot(T, Z, "-", color="tab:blue", label="SPH")
+        if "time_shift_T" in errors:
+            shift = errors["time_shift_T"]
+            ax.plot(T + shift, Z, "--", color="tab:blue", alpha=0.6,
+                    label=f"SPH shifted by {shift:+.2f} in T")
+            T_ref, Z_ref = martin_moyce_front()
+            ax.plot(T_ref, Z_ref, "s", color="tab:red", label="Martin & Moyce (1952)")
+        ax.set_xlabel("T = t sqrt(2 g / a)")
+        ax.set_ylabel("Z = front / a")
+        ax.set_xlim(0, max(T.max(), 3.4))
+        ax.set_ylim(1.0, max(Z.max(), 4.2))
+        ax.legend()
+        return fig
+
+
 def setup(p: DamBreakParams) -> SceneSetup:
     d = p.dim
     a, H = p.column_width, p.column_height

@@ -70,6 +70,21 @@ class HydrostaticReference:
         }
 
 
+    def plot(self, plt, host: dict[str, np.ndarray], t: float, probes: list[dict]):
+        """Pressure against depth with rho0 g (depth - z)."""
+        fluid = host["kind"] == 0
+        depth = self.depth - host["x"][fluid, self.dim - 1]
+        fig, ax = plt.subplots(figsize=(6, 6))
+        ax.plot(host["pressure"][fluid], depth, ".", ms=2, color="tab:blue", label="SPH")
+        d = np.linspace(0.0, self.depth, 50)
+        ax.plot(self.rho0 * self.g * d, d, "k-", lw=1, label="rho0 g (depth - z)")
+        ax.invert_yaxis()
+        ax.set_xlabel("pressure")
+        ax.set_ylabel("depth - z")
+        ax.legend()
+        return fig
+
+
 def setup(p: HydrostaticParams) -> SceneSetup:
     d = p.dim
     if p.depth / p.dx < 8 or p.tank_length / p.dx < 4:

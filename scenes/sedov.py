@@ -93,6 +93,24 @@ class SedovReference:
         }
 
 
+    def plot(self, plt, host: dict[str, np.ndarray], t: float, probes=()):
+        """Particle and binned radial density against the similarity solution."""
+        r = np.linalg.norm(host["x"].astype(np.float64), axis=1)
+        centres, profile = self.radial_profile(host)
+        rs = np.linspace(0.0, self.r_max, 2001)
+        radius = self.shock_radius(centres, profile)[0]
+        fig, ax = plt.subplots(figsize=(8, 5))
+        ax.plot(r, host["rho"], ",", color="tab:blue", alpha=0.3, label="particles")
+        ax.plot(centres, profile, "o-", ms=3, color="tab:orange", label="binned")
+        ax.plot(rs, self.solution.profiles(rs, t)[0], "k-", lw=1.2, label="Sedov-Taylor")
+        ax.axvline(radius, color="tab:red", ls="--", lw=1, label=f"measured R = {radius:.4f}")
+        ax.set_xlabel("r")
+        ax.set_ylabel("density")
+        ax.set_xlim(0, self.r_max)
+        ax.legend()
+        return fig
+
+
 def setup(p: SedovParams) -> SceneSetup:
     p0 = 1e-6 * p.rho0 if p.p0 is None else p.p0
     d = p.dim

@@ -80,6 +80,27 @@ class ShockTubeReference:
         return out
 
 
+    def plot(self, plt, host: dict[str, np.ndarray], t: float, probes=()):
+        """Density, velocity, pressure and internal energy against x, with the exact solution."""
+        x = host["x"][:, 0]
+        inside = (x >= self.x_min) & (x <= self.x_max)
+        xs = np.linspace(self.x_min, self.x_max, 2001)
+        rho, u, p = self.solution.sample(xs, t)
+        exact = {"density": rho, "velocity": u, "pressure": p,
+                 "internal energy": p / ((self.solution.gamma - 1.0) * rho)}
+        sph = {"density": host["rho"], "velocity": host["v"][:, 0], "pressure": host["pressure"],
+               "internal energy": host["u"]}
+        fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+        for ax, name in zip(axes.ravel(), exact):
+            ax.plot(xs, exact[name], "k-", lw=1, label="exact")
+            ax.plot(x[inside], sph[name][inside], ".", ms=2.5, color="tab:blue", label="SPH")
+            ax.set_ylabel(name)
+        axes[0, 0].legend()
+        for ax in axes[1]:
+            ax.set_xlabel("x")
+        return fig
+
+
 def setup(p: ShockTubeParams) -> SceneSetup:
     if not p.x_min < p.x0 < p.x_max:
         raise ConfigError(f"need x_min < x0 < x_max, got {p.x_min}, {p.x0}, {p.x_max}")

@@ -38,12 +38,16 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--outputs", type=int, default=20,
                      help="frames/snapshots at K+1 evenly spaced times (default 20)")
     run.add_argument("--overwrite", action="store_true", help="replace a non-empty --out")
-    run.add_argument("--render", action="store_true", help="render PNGs of the frames at the end")
+    run.add_argument("--render", action="store_true",
+                     help="render PNGs of every frame and a movie at the end")
     run.add_argument("--quiet", action="store_true", help="no progress lines")
     render = sub.add_parser("render", help="render a run's frames off-screen to PNG")
     render.add_argument("run_dir", type=Path)
     render.add_argument("--field", default="density")
     render.add_argument("--every", type=int, default=1, help="every K-th frame (and the last)")
+    render.add_argument("--movie", action="store_true", help="also write an mp4 (or GIF)")
+    plot = sub.add_parser("plot", help="the comparison plot of a finished run against its reference")
+    plot.add_argument("run_dir", type=Path)
     return p
 
 
@@ -126,32 +130,55 @@ def cmd_run(args) -> int:
     if not result.ok:
         print(f"warpsph: error: {result.status}", file=sys.stderr)
         return EXIT_FAILED
-    if args.render:
-        from .render import render_run
+    if hasattr(setup.reference, "plot"):
+        from .plot import plot_run
 
-        paths = render_run(out, every=max(1, args.outputs // 4))
+        path = plot_run(out)
         if not args.quiet:
-            print(f"  rendered {len(paths)} PNGs -> {paths[-1].parent}")
+            print(f"  comparison plot -> {path}")
+    if args.render:
+        _render(out, "density", 1, movie=True, quiet=args.quiet)
     return EXIT_OK
 
 
-def cmd_render(args) -> int:
-    from .render import render_run
+def _render(run_dir: Path, field: str, every: int, movie: bool, quiet: bool) -> None:
+    from .render import render_run, write_movie
 
-    if not (args.run_dir / "frames.pvd").is_file():
-        raise ConfigError(f"{args.run_dir}: not a run directory (no frames.pvd)")
     try:
-        paths = render_run(args.run_dir, field=args.field, every=args.every)
+        paths = render_run(run_dir, field=field, every=every)
     except KeyError as err:
         raise ConfigError(str(err.args[0])) from None
-    print(f"rendered {len(paths)} PNGs -> {paths[-1].parent}")
+    if not quiet:
+        print(f"  rendered {len(paths)} PNGs -> {paths[-1].parent}")
+    if movie:
+        path = write_movie(paths, run_dir / "render" / f"{field}")
+        if not quiet:
+            print(f"  movie -> {path}")
+
+
+def cmd_render(args) -> int:
+    if not (args.run_dir / "frames.pvd").is_file():
+        raise ConfigError(f"{args.run_dir}: not a run directory (no frames.pvd)")
+    if args.every < 1:
+        raise ConfigError(f"--every {args.every}: must be at least 1")
+    _render(args.run_dir, args.field, args.every, args.movie, quiet=False)
+    return EXIT_OK
+
+
+def cmd_plot(args) -> int:
+    from .plot import plot_run
+
+    if not (args.run_dir / "config.json").is_file():
+        raise ConfigError(f"{args.run_dir}: not a run directory (no config.json)")
+    print(f"comparison plot -> {plot_run(args.run_dir)}")
     return EXIT_OK
 
 
 def main(argv: list[str] | None = None) -> int:
     try:
         args = _parser().parse_args(argv)
-        return {"list": cmd_list, "show": cmd_show, "run": cmd_run, "render": cmd_render}[
+        return {"list": cmd_list, "show": cmd_show, "run": cmd_run, "render": cmd_render,
+                "plot": cmd_plot}[
             args.command](args)
     except ConfigError as err:
         print(f"warpsph: error: {err}", file=sys.stderr)

@@ -35,10 +35,16 @@ class RunResult:
 
 
 class Progress:
-    """Plain log lines every few seconds on stderr (silent when quiet)."""
+    """A progress bar on a terminal, plain log lines every few seconds otherwise; silent if quiet.
 
-    def __init__(self, quiet: bool, t_end: float, every_s: float = 5.0):
-        self.quiet, self.t_end, self.every_s = quiet, t_end, every_s
+    Both show simulated time, steps, steps per second and the time left (extrapolated from the
+    simulated time per wall second so far)."""
+
+    def __init__(self, quiet: bool, t_end: float, stream=None, every_s: float | None = None):
+        self.stream = sys.stderr if stream is None else stream
+        self.quiet, self.t_end = quiet, t_end
+        self.bar = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.every_s = every_s if every_s is not None else (0.2 if self.bar else 5.0)
         self.start = self.last = time.perf_counter()
 
     def __call__(self, step: int, t: float, dt: float, limiter: str, force: bool = False) -> None:
@@ -46,10 +52,18 @@ class Progress:
         if self.quiet or (not force and now - self.last < self.every_s):
             return
         self.last = now
-        rate = step / max(now - self.start, 1e-9)
-        left = (self.t_end - t) / max(t, 1e-300) * (now - self.start) if t > 0 else float("nan")
-        print(f"step {step:7d}  t = {t:.5g} / {self.t_end:.5g}  dt = {dt:.3g} ({limiter})  "
-              f"{rate:.1f} steps/s  ~{left:.0f} s left", file=sys.stderr, flush=True)
+        elapsed = max(now - self.start, 1e-9)
+        rate = step / elapsed
+        left = (self.t_end - t) / t * elapsed if t > 0 else float("nan")
+        status = (f"t = {t:.5g} / {self.t_end:.5g}  step {step}  dt = {dt:.3g} ({limiter})  "
+                  f"{rate:.1f} steps/s  ~{left:.0f} s left")
+        if self.bar:
+            done = int(30 * min(t / self.t_end, 1.0))
+            end = "\n" if force else ""
+            self.stream.write(f"\r[{'#' * done}{'.' * (30 - done)}] {status}\033[K{end}")
+        else:
+            self.stream.write(status + "\n")
+        self.stream.flush()
 
 
 def output_times(t_end: float, outputs: int) -> np.ndarray:
