@@ -48,6 +48,16 @@ def _parser() -> argparse.ArgumentParser:
     render.add_argument("--movie", action="store_true", help="also write an mp4 (or GIF)")
     plot = sub.add_parser("plot", help="the comparison plot of a finished run against its reference")
     plot.add_argument("run_dir", type=Path)
+    study = sub.add_parser("study", help="run a scene over several values of one parameter")
+    study.add_argument("scene")
+    study.add_argument("--vary", required=True, metavar="NAME=V1,V2,...")
+    study.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE")
+    study.add_argument("--out", type=Path, help="output directory (default runs/study-<scene>-<time>)")
+    study.add_argument("--precision", choices=[p.value for p in Precision], default="float32")
+    study.add_argument("--device", default="cpu")
+    study.add_argument("--repeat", type=int, default=1, help="runs per value; median stepping time")
+    study.add_argument("--overwrite", action="store_true")
+    study.add_argument("--quiet", action="store_true")
     return p
 
 
@@ -174,11 +184,32 @@ def cmd_plot(args) -> int:
     return EXIT_OK
 
 
+def cmd_study(args) -> int:
+    from .study import format_table, parse_vary, run_study, write_study
+
+    scene, _ = _scene_and_params(args.scene, args.sets)
+    name, values = parse_vary(args.vary)
+    if args.repeat < 1:
+        raise ConfigError(f"--repeat {args.repeat}: must be at least 1")
+    import warp as wp
+
+    wp.config.log_level = wp.LOG_WARNING
+    wp.init()
+    out = _prepare_out_dir(args.out, f"study-{scene.name}", args.overwrite)
+    options = RunOptions(device=args.device, precision=Precision(args.precision), quiet=True)
+    say = (lambda *a: None) if args.quiet else print
+    rows = run_study(scene, args.sets, name, values, options, out, args.repeat, progress=say)
+    summary = write_study(rows, name, out, scene, args.precision)
+    say(format_table(rows, name, summary["fitted_orders"]))
+    say(f"-> {out}/study.csv, study.json, study.png")
+    return EXIT_OK
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         args = _parser().parse_args(argv)
         return {"list": cmd_list, "show": cmd_show, "run": cmd_run, "render": cmd_render,
-                "plot": cmd_plot}[
+                "plot": cmd_plot, "study": cmd_study}[
             args.command](args)
     except ConfigError as err:
         print(f"warpsph: error: {err}", file=sys.stderr)
