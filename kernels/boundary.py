@@ -13,20 +13,8 @@ import functools
 import warp as wp
 
 from ..config import SmoothingKind
-from .common import module_name, vector_type
+from .common import module_name, vector_type, water_struct
 from .smoothing import smoothing
-
-
-@functools.cache
-def wall_struct(T):
-    @wp.struct
-    class WallParams:
-        rho0: T
-        c0: T
-        tait_b: T
-        gravity: wp.types.vector(3, T)
-
-    return WallParams
 
 
 @functools.cache
@@ -35,7 +23,7 @@ def adami_wall_kernel(kind: SmoothingKind, dim: int, T):
     sm = smoothing(kind, dim, T)
     w_fn = sm.w
     support = T(sm.support)
-    Params = wall_struct(T)
+    Params = water_struct(T)
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
     def adami_walls(

@@ -20,7 +20,7 @@ import functools
 import warp as wp
 
 from ..config import SmoothingKind
-from .common import module_name, vector_type
+from .common import module_name, vector_type, water_struct
 from .smoothing import smoothing
 
 
@@ -114,19 +114,6 @@ def density_kernel(kind: SmoothingKind, dim: int, T):
 
 
 @functools.cache
-def continuity_struct(T):
-    @wp.struct
-    class ContinuityParams:
-        delta: T  # delta-SPH coefficient (0.1)
-        c0: T
-        rho0: T
-        tait_b: T  # B = c0^2 rho0 / 7
-        gravity: wp.types.vector(3, T)
-
-    return ContinuityParams
-
-
-@functools.cache
 def continuity_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool):
     """Kernel: D rho_i / Dt = sum_j m_j v_ij . grad_i W_ij (Monaghan 1992, eq. 3.4), plus, if
     ``diffusion``, the delta-SPH term of Molteni & Colagrossi (2009), eq. 8, with the
@@ -138,7 +125,7 @@ def continuity_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool):
     sm = smoothing(kind, dim, T)
     dw_dr = sm.dw_dr
     support = T(sm.support)
-    Params = continuity_struct(T)
+    Params = water_struct(T)
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
     def continuity(

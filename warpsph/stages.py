@@ -6,8 +6,9 @@ import numpy as np
 import warp as wp
 
 from .config import SmoothingKind
-from .kernels.boundary import adami_wall_kernel, wall_struct
-from .kernels.density import continuity_kernel, continuity_struct, density_kernel, density_struct
+from .kernels.boundary import adami_wall_kernel
+from .kernels.common import water_struct
+from .kernels.density import continuity_kernel, density_kernel, density_struct
 from .kernels.eos import ideal_gas_kernel, tait_kernel
 from .kernels.forces import body_force_kernel, gas_force_kernel, viscosity_struct
 from .kernels.smoothing import SUPPORT
@@ -154,8 +155,14 @@ class TaitEOS:
                   outputs=[state.pressure, state.sound_speed], device=self.model.device)
 
 
-def _tait_b(physics) -> float:
-    return physics.c0**2 * physics.rho0 / 7.0
+def water_params(model: Model, physics):
+    """The WaterParams struct of ``physics`` (rho0, c0, B, gravity, delta)."""
+    T = model.scalar
+    p = water_struct(T)()
+    p.rho0, p.c0, p.tait_b = T(physics.rho0), T(physics.c0), T(physics.c0**2 * physics.rho0 / 7.0)
+    p.gravity = model.vector(*physics.gravity)
+    p.delta = T(physics.delta)
+    return p
 
 
 class AdamiWalls:
@@ -166,11 +173,7 @@ class AdamiWalls:
         self.model = model
         self.grid = grid.grid
         self.kernel = adami_wall_kernel(physics.smoothing, model.dim, model.scalar)
-        T = model.scalar
-        p = wall_struct(T)()
-        p.rho0, p.c0, p.tait_b = T(physics.rho0), T(physics.c0), T(_tait_b(physics))
-        p.gravity = model.vector(*physics.gravity)
-        self.params = p
+        self.params = water_params(model, physics)
 
     def describe(self) -> str:
         return ("fixed wall particles: pressure extrapolated from the fluid with the hydrostatic "
@@ -196,12 +199,7 @@ class ContinuityDensity:
         self.physics = physics
         self.kernel = continuity_kernel(physics.smoothing, model.dim, model.scalar,
                                         physics.delta > 0)
-        T = model.scalar
-        p = continuity_struct(T)()
-        p.delta, p.c0, p.rho0 = T(physics.delta), T(physics.c0), T(physics.rho0)
-        p.tait_b = T(_tait_b(physics))
-        p.gravity = model.vector(*physics.gravity)
-        self.params = p
+        self.params = water_params(model, physics)
 
     def describe(self) -> str:
         if self.physics.delta > 0:
