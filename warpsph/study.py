@@ -90,7 +90,9 @@ def write_study(rows: list[StudyRow], name: str, out_dir: Path, scene: Scene,
                 precision: str) -> dict:
     out_dir = Path(out_dir)
     metrics = metrics_of(rows)
-    orders = {m: fitted_order(rows, m) for m in metrics} if len(rows) >= 2 else {}
+    spacings = np.array([r.spacing for r in rows])
+    varies = np.ptp(spacings) > 1e-9 * spacings.max()  # a resolution study, not e.g. a cfl one
+    orders = {m: fitted_order(rows, m) for m in metrics} if varies else {}
     columns = [name, "n_particles", "n_fluid", "steps", "stepping_time_s", "setup_time_s",
                "spacing", *sorted({k for r in rows for k in r.errors})]
     with atomic_path(out_dir / "study.csv") as tmp:
@@ -109,11 +111,11 @@ def write_study(rows: list[StudyRow], name: str, out_dir: Path, scene: Scene,
                          "stepping_time_s": r.stepping_time_s, "setup_time_s": r.setup_time_s,
                          "spacing": r.spacing, "errors": r.errors} for r in rows]}
     write_json(out_dir / "study.json", summary)
-    plot_study(rows, metrics, orders, name, out_dir / "study.png", scene.name)
+    plot_study(rows, metrics, orders, name, out_dir / "study.png", scene.name, varies)
     return summary
 
 
-def plot_study(rows, metrics, orders, name, path: Path, title: str) -> None:
+def plot_study(rows, metrics, orders, name, path: Path, title: str, resolution: bool) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -121,16 +123,16 @@ def plot_study(rows, metrics, orders, name, path: Path, title: str) -> None:
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(12, 5))
     times = [r.stepping_time_s for r in rows]
-    spacing = [r.spacing for r in rows]
+    x = [r.spacing for r in rows] if resolution else [float(r.value) for r in rows]
     for m in metrics:
         err = [r.errors[m] for r in rows]
         left.loglog(times, err, "o-", label=m)
-        right.loglog(spacing, err, "o-", label=f"{m}: order {orders.get(m, float('nan')):.2f}")
+        right.loglog(x, err, "o-", label=f"{m}: order {orders[m]:.2f}" if m in orders else m)
     left.set_xlabel("stepping wall time [s]")
     left.set_ylabel("error")
     left.set_title("work-precision")
-    right.set_xlabel("particle spacing N^(-1/d)")
-    right.set_title(f"convergence over {name}")
+    right.set_xlabel("particle spacing N^(-1/d)" if resolution else name)
+    right.set_title(f"convergence over {name}" if resolution else f"error against {name}")
     for ax in (left, right):
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
@@ -141,12 +143,13 @@ def plot_study(rows, metrics, orders, name, path: Path, title: str) -> None:
 
 
 def format_table(rows: list[StudyRow], name: str, orders: dict) -> str:
-    metrics = list(orders) or metrics_of(rows)
+    metrics = metrics_of(rows)
     head = f"{name:>10s} {'N':>8s} {'steps':>7s} {'step s':>8s} " + " ".join(f"{m[:24]:>24s}" for m in metrics)
     lines = [head]
     for r in rows:
         lines.append(f"{str(r.value):>10s} {r.n_particles:8d} {r.steps:7d} {r.stepping_time_s:8.2f} "
                      + " ".join(f"{r.errors[m]:24.4g}" for m in metrics))
-    lines.append(f"{'order':>10s} {'':>8s} {'':>7s} {'':>8s} "
-                 + " ".join(f"{orders.get(m, float('nan')):24.2f}" for m in metrics))
+    if orders:
+        lines.append(f"{'order':>10s} {'':>8s} {'':>7s} {'':>8s} "
+                     + " ".join(f"{orders[m]:24.2f}" for m in metrics))
     return "\n".join(lines)
