@@ -133,17 +133,24 @@ class Simulation:
             write_rows(self.out_dir / "probes.csv", self.probe_outputs)
 
     def check_finite(self, step: int, t: float) -> None:
-        s = self.state
-        arrays = [s.x.numpy(), s.v.numpy(), s.u.numpy(), s.rho.numpy(), s.h.numpy(),
-                  s.pressure.numpy()]
-        if all(np.isfinite(a.sum()) for a in arrays):
-            return
-        bad = np.zeros(self.model.n, dtype=bool)
-        for a in arrays:
-            bad |= ~np.isfinite(a.reshape(self.model.n, -1)).all(axis=1)
-        ids = s.id.numpy()[bad]
-        raise SimulationError(f"non-finite values at step {step} (t = {t:.6g}) in {ids.size} "
-                              f"particle(s), ids {ids[:10].tolist()}")
+        """The run's guard: non-finite values, then non-positive density or h, negative u
+        (never clamped: the run stops and says where)."""
+        s, n = self.state, self.model.n_moving
+        arrays = {"x": s.x, "v": s.v, "u": s.u, "rho": s.rho, "h": s.h, "pressure": s.pressure}
+        arrays = {name: a.numpy()[:n].reshape(n, -1) for name, a in arrays.items()}
+        non_finite = [name for name, a in arrays.items() if not np.isfinite(a.sum())]
+        if non_finite:
+            problems = [("non-finite " + ", ".join(non_finite),
+                         ~np.all([np.isfinite(a).all(axis=1) for a in arrays.values()], axis=0))]
+        else:
+            problems = [("non-positive density", arrays["rho"][:, 0] <= 0),
+                        ("non-positive smoothing length", arrays["h"][:, 0] <= 0),
+                        ("negative internal energy", arrays["u"][:, 0] < 0)]
+        for what, mask in problems:
+            if mask.any():
+                ids = s.id.numpy()[:n][mask]
+                raise SimulationError(f"{what} at step {step} (t = {t:.6g}) in {ids.size} "
+                                      f"particle(s), ids {ids[:10].tolist()}")
 
     # -- the loop -----------------------------------------------------------------------------
     def run(self) -> RunResult:
@@ -199,6 +206,12 @@ class Simulation:
             failure_step = step
             stepping_time = time.perf_counter() - (step_start or wall_start)
             self.diagnostics.flush()
+        except KeyboardInterrupt:  # Ctrl-C: keep what was computed, say so
+            status = f"interrupted at step {step} (t = {t:.6g})"
+            stepping_time = time.perf_counter() - (step_start or wall_start)
+            if step_start is not None:
+                self.refresh()
+                self.write_output(next_output, t, step)
         progress(step, t, dt, limiter, force=True)
 
         errors = {}

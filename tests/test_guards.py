@@ -1,0 +1,67 @@
+"""The run's guards: a bad state stops the run with the step, the quantity and the particles,
+and what was written before stays intact."""
+
+import json
+
+import numpy as np
+import pytest
+
+from warpsph.cli import main
+from warpsph.config import Precision, RunOptions, apply_overrides
+from warpsph.io.snapshot import read_snapshot
+from warpsph.runner import Simulation, write_config
+from warpsph.scene import load_scene
+
+
+def run_with_injection(out, field, index, value, at_step=12):
+    scene = load_scene("shock-tube")
+    params = apply_overrides(scene.defaults(), ["n_left=50", "t_end=0.05"])
+    setup = scene.setup(params)
+    options = RunOptions(precision=Precision.FLOAT64, outputs=5, quiet=True)
+    sim = Simulation(scene, params, setup, options, out)
+    write_config(out, scene, params, setup, options, sim.scheme.stage_lines())
+    integrator = sim.scheme.integrator
+    step_once = integrator.step
+    calls = []
+
+    def step(state, dt, derivatives):
+        step_once(state, dt, derivatives)
+        calls.append(1)
+        if len(calls) == at_step:
+            host = getattr(state, field).numpy()
+            host[index] = value  # CPU arrays: the view writes through
+    integrator.step = step
+    return sim.run()
+
+
+@pytest.mark.parametrize("field,value,message", [
+    ("u", np.nan, "non-finite u at step 12"),
+    ("x", np.inf, "non-finite x at step 12"),
+    ("u", -1.0, "negative internal energy at step 12"),
+    ("h", 0.0, "non-positive smoothing length at step 12"),
+])
+def test_injected_fault_stops_the_run(tmp_path, field, value, message):
+    out = tmp_path / "run"
+    result = run_with_injection(out, field, 7, value)
+    assert not result.ok
+    assert message in result.status and "ids [7]" in result.status
+    report = json.loads((out / "report.json").read_text())
+    assert report["status"] == result.status and report["failed_at_step"] == 12
+    # the snapshot written before the fault is intact and finite
+    header, groups = read_snapshot(out / "snapshots" / "snapshot_00000.h5")
+    assert header["Step"] == 0 and np.isfinite(groups["PartType0"]["InternalEnergy"]).all()
+    assert (out / "diagnostics.csv").read_text().count("\n") >= 12
+
+
+def test_unconverged_smoothing_length_exits_1(tmp_path, capsys):
+    """The box edges need several passes (h grows by at most 1.25 per pass): 2 is too few."""
+    out = tmp_path / "run"
+    code = main(["run", "sedov", "--out", str(out), "--set", "dim=2", "--set", "n=16",
+                 "--set", "h_max_iterations=2", "--set", "t_end=0.01", "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 1 and err.count("\n") == 1
+    assert err.startswith("warpsph: error: failed: smoothing-length iteration did not converge "
+                          "in 2 passes for 64 particle(s), ids [0, 1, 2")
+    report = json.loads((out / "report.json").read_text())
+    assert report["status"].startswith("failed") and report["steps"] == 0
+    assert json.loads((out / "config.json").read_text())["parameters"]["h_max_iterations"] == 2
