@@ -88,6 +88,10 @@ class Leapfrog:
         self.n = model.n_moving
         self._drift, self._predict, self._kick = integrate_kernels(model.scalar)
 
+    @property
+    def kernels(self) -> list:
+        return [self._drift, self._predict, self._kick]
+
     def describe_drift(self, first: bool) -> str:
         q, dq, _ = self.integrated
         if first:

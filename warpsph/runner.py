@@ -152,6 +152,14 @@ class Simulation:
                 raise SimulationError(f"{what} at step {step} (t = {t:.6g}) in {ids.size} "
                                       f"particle(s), ids {ids[:10].tolist()}")
 
+    def compile(self) -> None:
+        """Load (compiling where not cached) every Warp module the scheme launches."""
+        kernels = [getattr(stage, "kernel", None) for stage in self.scheme.derivatives]
+        kernels += self.scheme.integrator.kernels
+        device = wp.get_device(self.model.device)
+        for module in {k.module.name: k.module for k in kernels if k is not None}.values():
+            module.load(device)
+
     # -- the loop -----------------------------------------------------------------------------
     def run(self) -> RunResult:
         wall_start = time.perf_counter()
@@ -167,11 +175,12 @@ class Simulation:
         step_start = None
         try:
             compile_start = time.perf_counter()
+            self.compile()
+            compile_time = time.perf_counter() - compile_start
             integrator.predict(self.state, 0.0)  # zero-length drift
             self.derivatives()
             wp.synchronize_device(self.model.device)
             setup_time = time.perf_counter() - wall_start
-            compile_time = time.perf_counter() - compile_start
             self.check_finite(0, 0.0)
             self.refresh()
             self.record(0, 0.0, 0.0, "initial", output=True)
