@@ -29,7 +29,7 @@ class SedovParams(GasNumerics):
     # The explosive start (all the energy in ~60 particles) dominates the leapfrog's energy
     # error, which falls as about dt^2: cfl 0.3 gives 1.9e-3 (3-D) and 1.8e-3 (2-D), 0.15
     # gives 5e-4 (2-D) of the total energy.
-    cfl: float = param(0.15, "Courant factor on h / v_sig", gt=0.0, le=1.0)
+    cfl: float = param(0.15, "Courant factor on h / v_sig (stable below ~0.5)", gt=0.0, le=10.0)
     dim: int = param(3, "dimension (2 or 3)", ge=2, le=3)
     gamma: float = param(5.0 / 3.0, "adiabatic index", gt=1.0)
     energy: float = param(1.0, "explosion energy", "energy", gt=0.0)

@@ -65,3 +65,63 @@ def test_unconverged_smoothing_length_exits_1(tmp_path, capsys):
     report = json.loads((out / "report.json").read_text())
     assert report["status"].startswith("failed") and report["steps"] == 0
     assert json.loads((out / "config.json").read_text())["parameters"]["h_max_iterations"] == 2
+
+
+def test_oversized_courant_number_is_stopped(tmp_path, capsys):
+    """cfl = 3 (stable below about 0.5): the energy guard stops the run, exit code 1."""
+    out = tmp_path / "run"
+    assert main(["run", "shock-tube", "--out", str(out), "--set", "cfl=3", "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "total energy grew by" in err and "time step is too large" in err
+    assert json.loads((out / "report.json").read_text())["status"].startswith("failed: total energy")
+    header, groups = read_snapshot(out / "snapshots" / "snapshot_00000.h5")
+    assert np.isfinite(groups["PartType0"]["Density"]).all()
+
+
+@pytest.mark.parametrize("source,message", [
+    ("import numpy\n\nraise ValueError('boom')\n", ":3: ValueError: boom"),
+    ("def broken(:\n    pass\n", ":1: SyntaxError"),
+    ("x = 1\n", "defines no SCENE"),
+])
+def test_broken_scene_script_is_reported_with_file_and_line(tmp_path, capsys, source, message):
+    script = tmp_path / "my_scene.py"
+    script.write_text(source)
+    assert main(["run", str(script), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err and "my_scene.py" in err, err
+    assert not (tmp_path / "out").exists()
+
+
+def test_unwritable_output_directory_is_one_line(tmp_path, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a directory")
+    assert main(["run", "shock-tube", "--out", str(blocker / "sub"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot write there" in err
+    assert blocker.read_text() == "not a directory"
+
+
+def test_ctrl_c_writes_a_final_snapshot_and_an_interrupted_report(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "warpsph", "run", "dam-break", "--out", str(out),
+                             "--set", "dx=0.04", "--outputs", "50", "--quiet"],
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while not (out / "snapshots" / "snapshot_00002.h5").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 1, err
+    assert "interrupted at step" in err
+    report = json.loads((out / "report.json").read_text())
+    assert report["status"].startswith("interrupted") and 0 < report["t_final"] < 0.68
+    snapshots = sorted((out / "snapshots").glob("*.h5"))
+    header, _ = read_snapshot(snapshots[-1])
+    assert header["Time"] == pytest.approx(report["t_final"]) and header["Step"] == report["steps"]
+    for path in snapshots:  # every snapshot, the earlier ones included, is whole
+        read_snapshot(path)

@@ -105,6 +105,13 @@ def _prepare_out_dir(out: Path | None, scene_name: str, overwrite: bool) -> Path
         if not overwrite:
             raise ConfigError(f"--out {out}: directory is not empty (use --overwrite to replace it)")
         shutil.rmtree(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".warpsph-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        raise ConfigError(f"--out {out}: cannot write there ({err.strerror or err})") from None
     return out
 
 

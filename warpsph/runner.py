@@ -66,6 +66,10 @@ class Progress:
         self.stream.flush()
 
 
+#: relative growth of the total energy that stops a run (normal runs: below 1e-3)
+ENERGY_GROWTH_LIMIT = 0.01
+
+
 def output_times(t_end: float, outputs: int) -> np.ndarray:
     return np.linspace(0.0, t_end, outputs + 1)
 
@@ -108,10 +112,18 @@ class Simulation:
         return host
 
     def record(self, step: int, t: float, dt: float, limiter: str, output: bool) -> None:
-        """Diagnostics row and probe values of the current state."""
+        """Diagnostics row and probe values of the current state; stops a run whose total
+        energy grows (neither scheme creates energy: growth means an unstable time step)."""
         host = self.state.host()
-        self.diagnostics.record(DiagnosticsRow.of(host, self.model.n_moving, self.scheme.energies,
-                                                  step, t, dt, limiter))
+        row = DiagnosticsRow.of(host, self.model.n_moving, self.scheme.energies, step, t, dt, limiter)
+        self.diagnostics.record(row)
+        e0 = self.diagnostics.rows[0].total_energy
+        growth = (row.total_energy - e0) / abs(e0) if e0 else 0.0
+        if growth > ENERGY_GROWTH_LIMIT:
+            raise SimulationError(
+                f"total energy grew by {100 * growth:.2f} % at step {step} (t = {t:.6g}), above "
+                f"{100 * ENERGY_GROWTH_LIMIT:g} %: the time step is too large for a stable run "
+                f"(dt = {dt:.3g}, set by {limiter})")
         if self.setup.probes is not None:
             row = {"t": t, **self.setup.probes(host, self.model.n_moving)}
             self.probe_rows.append(row)

@@ -10,6 +10,7 @@ import importlib
 import math
 import importlib.util
 import sys
+import traceback
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Protocol
@@ -71,7 +72,7 @@ class GasNumerics:
     alpha: float = param(1.0, "Monaghan viscosity alpha", ge=0.0)
     beta: float = param(2.0, "Monaghan viscosity beta", ge=0.0)
     balsara: bool = param(False, "Balsara (1995) shear switch on the viscosity")
-    cfl: float = param(0.3, "Courant factor on h / v_sig", gt=0.0, le=1.0)
+    cfl: float = param(0.3, "Courant factor on h / v_sig (stable below ~0.5)", gt=0.0, le=10.0)
     force_factor: float = param(0.25, "factor of the acceleration criterion sqrt(h/|a|)", gt=0.0,
                                 le=1.0)
     h_tolerance: float = param(1e-5, "relative tolerance of the smoothing-length iteration",
@@ -98,7 +99,8 @@ class WaterNumerics:
     alpha: float = param(0.02, "Monaghan viscosity alpha (no beta)", ge=0.0, le=1.0)
     delta: float = param(0.1, "delta-SPH density diffusion coefficient", ge=0.0, le=1.0)
     c0_factor: float = param(10.0, "c0 = c0_factor sqrt(2 g H), H the water height", gt=1.0)
-    cfl: float = param(0.25, "Courant factor on h / (c0 + max |v|)", gt=0.0, le=1.0)
+    cfl: float = param(0.25, "Courant factor on h / (c0 + max |v|) (stable below ~0.4)", gt=0.0,
+                       le=10.0)
     force_factor: float = param(0.25, "factor of the acceleration criterion sqrt(h/|a|)", gt=0.0,
                                 le=1.0)
     rho0: float = param(1000.0, "reference density", "kg/m^d", gt=0.0)
@@ -140,6 +142,15 @@ def water_initial(numerics: WaterNumerics, physics: WeaklyCompressiblePhysics, f
                              kind=kind, rho=rho)
 
 
+def _where(err: Exception, path: Path) -> str:
+    """file:line of the error inside the scene script (or the script itself)."""
+    if isinstance(err, SyntaxError) and err.lineno:
+        return f"{err.filename}:{err.lineno}"
+    script = str(path.resolve())
+    frames = [f for f in traceback.extract_tb(err.__traceback__) if f.filename == script]
+    return f"{path}:{frames[-1].lineno}" if frames else str(path)
+
+
 def load_scene(name: str) -> Scene:
     """A built-in scene by name, or the ``SCENE`` of a Python file given by path."""
     if name in BUILTIN:
@@ -151,7 +162,10 @@ def load_scene(name: str) -> Scene:
         spec = importlib.util.spec_from_file_location(f"warpsph_user_scene_{path.stem}", path)
         module = importlib.util.module_from_spec(spec)
         sys.modules[spec.name] = module  # dataclasses resolve annotations through it
-        spec.loader.exec_module(module)
+        try:
+            spec.loader.exec_module(module)
+        except Exception as err:  # a broken scene script: say where, in one line
+            raise ConfigError(f"scene script {_where(err, path)}: {type(err).__name__}: {err}") from None
     scene = getattr(module, "SCENE", None)
     if not isinstance(scene, Scene):
         raise ConfigError(f"{name}: the module defines no SCENE = Scene(...)")
