@@ -192,10 +192,11 @@ def cmd_plot(args) -> int:
 
 
 def cmd_study(args) -> int:
-    from .study import format_table, parse_vary, run_study, write_study
+    from .study import format_table, parse_vary, plan_study, run_study, write_study
 
     scene, _ = _scene_and_params(args.scene, args.sets)
     name, values = parse_vary(args.vary)
+    plan = plan_study(scene, args.sets, name, values)
     if args.repeat < 1:
         raise ConfigError(f"--repeat {args.repeat}: must be at least 1")
     import warp as wp
@@ -205,7 +206,7 @@ def cmd_study(args) -> int:
     out = _prepare_out_dir(args.out, f"study-{scene.name}", args.overwrite)
     options = RunOptions(device=args.device, precision=Precision(args.precision), quiet=True)
     say = (lambda *a: None) if args.quiet else print
-    rows = run_study(scene, args.sets, name, values, options, out, args.repeat, progress=say)
+    rows = run_study(plan, options, out, args.repeat, progress=say)
     summary = write_study(rows, name, out, scene, args.precision)
     say(format_table(rows, name, summary["fitted_orders"]))
     say(f"-> {out}/study.csv, study.json, study.png")

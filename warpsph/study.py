@@ -47,11 +47,28 @@ def parse_vary(text: str) -> tuple[str, list[str]]:
     return name.strip(), items
 
 
-def run_study(scene: Scene, base_sets: list[str], name: str, values: list[str],
-              options: RunOptions, out_dir: Path, repeat: int = 1, progress=print) -> list[StudyRow]:
-    """Run ``scene`` for every value of parameter ``name``; all parameters are checked first."""
+@dataclass(frozen=True)
+class StudyPlan:
+    """Every run of a study, its parameters checked and its particles set up."""
+
+    scene: Scene
+    name: str
+    values: list
+    params: list
+    setups: list
+
+
+def plan_study(scene: Scene, base_sets: list[str], name: str, values: list[str]) -> StudyPlan:
+    """Check every value (type, range, consistency) before anything runs or is written."""
     params = [apply_overrides(scene.defaults(), [*base_sets, f"{name}={v}"]) for v in values]
-    setups = [scene.setup(p) for p in params]  # consistency errors before anything runs
+    return StudyPlan(scene, name, values, params, [scene.setup(p) for p in params])
+
+
+def run_study(plan: StudyPlan, options: RunOptions, out_dir: Path, repeat: int = 1,
+              progress=print) -> list[StudyRow]:
+    """Run the plan's scene for every value of its parameter."""
+    scene, name = plan.scene, plan.name
+    values, params, setups = plan.values, plan.params, plan.setups
     rows = []
     for value, p, setup in zip(values, params, setups):
         times, first = [], None
