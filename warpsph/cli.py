@@ -41,6 +41,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--render", action="store_true",
                      help="render PNGs of every frame and a movie at the end")
     run.add_argument("--quiet", action="store_true", help="no progress lines")
+    run.add_argument("--restart", type=Path, metavar="SNAPSHOT",
+                     help="continue from a snapshot of an earlier run with the same parameters")
     render = sub.add_parser("render", help="render a run's frames off-screen to PNG")
     render.add_argument("run_dir", type=Path)
     render.add_argument("--field", default="density")
@@ -122,6 +124,8 @@ def cmd_run(args) -> int:
     if not (args.device == "cpu" or args.device.startswith("cuda")):
         raise ConfigError(f"--device {args.device}: expected cpu or cuda:N")
     setup = scene.setup(params)  # cross-parameter checks happen here, before any output
+    if args.restart is not None:
+        _check_restart(args.restart, scene.name, len(setup.initial.m))
     options = RunOptions(device=args.device, precision=Precision(args.precision),
                          outputs=args.outputs, quiet=args.quiet)
     import warp as wp
@@ -136,7 +140,7 @@ def cmd_run(args) -> int:
 
     from .runner import run_scene
 
-    result = run_scene(scene, params, options, out, setup=setup)
+    result = run_scene(scene, params, options, out, setup=setup, restart=args.restart)
     rep = result.report
     if not args.quiet:
         print(f"{scene.name}: {result.status}, {rep['n_particles']} particles, {rep['steps']} steps, "
@@ -156,6 +160,24 @@ def cmd_run(args) -> int:
     if args.render:
         _render(out, "density", 1, movie=True, quiet=args.quiet)
     return EXIT_OK
+
+
+def _check_restart(path: Path, scene_name: str, n: int) -> None:
+    """A restart snapshot must be readable, of this scene, with restart data and n particles."""
+    from .io.snapshot import read_snapshot
+
+    try:
+        header, groups = read_snapshot(path)
+        count = int(sum(header["NumPart_Total"]))
+    except (OSError, KeyError, ValueError) as err:
+        raise ConfigError(f"--restart {path}: cannot read the snapshot ({err})") from None
+    if header.get("Scene") != scene_name:
+        raise ConfigError(f"--restart {path}: a snapshot of {header.get('Scene')!r}, not {scene_name!r}")
+    if "Restart" not in groups:
+        raise ConfigError(f"--restart {path}: the snapshot has no restart data")
+    if count != n:
+        raise ConfigError(f"--restart {path}: {count} particles, the scene has {n} "
+                          "(run it with the parameters of the original run)")
 
 
 def _render(run_dir: Path, field: str, every: int, movie: bool, quiet: bool) -> None:

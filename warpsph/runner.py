@@ -2,21 +2,22 @@
 
 from __future__ import annotations
 
+import json
 import math
 import sys
 import time
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import astuple, dataclass, field
 from pathlib import Path
 
 import numpy as np
 import warp as wp
 
 from . import __version__
-from .config import RunOptions, to_jsonable
+from .config import ConfigError, RunOptions, to_jsonable
 from .io import write_json
 from .io.report import Diagnostics, DiagnosticsRow, write_rows
-from .io.snapshot import write_snapshot
+from .io.snapshot import DATASETS, GROUPS, RESTART, read_snapshot, write_snapshot
 from .io.vtk import FrameWriter
 from .scene import Scene, SceneSetup
 from .scheme import Scheme, build_scheme
@@ -91,6 +92,36 @@ class Simulation:
         self.snapshots_dir.mkdir(parents=True, exist_ok=True)
         self.probe_rows: list[dict] = []  # every step, for the reference
         self.probe_outputs: list[dict] = []  # at output times -> probes.csv
+        self.limiters: Counter[str] = Counter()
+        self.resume: tuple[int, float, int] | None = None  # (step, t, next output) of a restart
+
+    def restore(self, snapshot: Path) -> None:
+        """Continue from a snapshot of the same scene and parameters (see io.snapshot)."""
+        header, groups = read_snapshot(snapshot)
+        if header["Scene"] != self.scene.name:
+            raise ConfigError(f"--restart {snapshot}: a snapshot of {header['Scene']!r}, not "
+                              f"{self.scene.name!r}")
+        if "Restart" not in groups:
+            raise ConfigError(f"--restart {snapshot}: the snapshot has no restart data")
+        parts = [groups[g] for g in GROUPS.values() if g in groups]
+        ids = np.concatenate([p["ParticleIDs"] for p in parts])
+        if len(ids) != self.model.n or np.any(ids != np.arange(self.model.n)):
+            raise ConfigError(f"--restart {snapshot}: {len(ids)} particles, the scene has "
+                              f"{self.model.n} (different parameters?)")
+        s = self.state
+        for name, key in DATASETS.items():
+            if key not in ("id", "pressure", "sound_speed"):
+                getattr(s, key).assign(np.concatenate([p[name] for p in parts]))
+        s.rho_pred.assign(s.rho)
+        extra = groups["Restart"]
+        for name, key in RESTART.items():
+            getattr(s, key).assign(extra[name])
+        attrs = extra["attrs"]
+        self.diagnostics.record(DiagnosticsRow(*json.loads(attrs["FirstDiagnostics"])))
+        self.limiters.update(json.loads(attrs["Limiters"]))
+        columns = json.loads(attrs["ProbeColumns"])
+        self.probe_rows = [dict(zip(columns, map(float, row))) for row in attrs["Probes"]]
+        self.resume = (int(header["Step"]), float(header["Time"]), int(attrs["NextOutput"]))
 
     # -- force evaluation -------------------------------------------------------------------
     def derivatives(self) -> None:
@@ -138,8 +169,13 @@ class Simulation:
             "id": host["id"], "kind": host["kind"],
         }
         self.frames.write(index, t, host["x"], fields)
+        restart = {"NextOutput": index + 1,
+                   "FirstDiagnostics": json.dumps(astuple(self.diagnostics.rows[0])),
+                   "Limiters": json.dumps(dict(self.limiters)),
+                   "ProbeColumns": json.dumps(list(self.probe_rows[0]) if self.probe_rows else []),
+                   "Probes": np.array([list(r.values()) for r in self.probe_rows], dtype=np.float64)}
         write_snapshot(self.snapshots_dir / f"snapshot_{index:05d}.h5", host, time=t, step=step,
-                       dim=self.model.dim, scene=self.scene.name)
+                       dim=self.model.dim, scene=self.scene.name, restart=restart)
         self.diagnostics.flush()
         if self.probe_outputs:
             write_rows(self.out_dir / "probes.csv", self.probe_outputs)
@@ -179,7 +215,7 @@ class Simulation:
         times = output_times(t_end, self.options.outputs)
         integrator = self.scheme.integrator
         progress = Progress(self.options.quiet, t_end)
-        limiters: Counter[str] = Counter()
+        limiters = self.limiters
         step, t, dt, limiter = 0, 0.0, 0.0, "-"
         status = "completed"
         failure_step = None
@@ -189,15 +225,20 @@ class Simulation:
             compile_start = time.perf_counter()
             self.compile()
             compile_time = time.perf_counter() - compile_start
-            integrator.predict(self.state, 0.0)  # zero-length drift
-            self.derivatives()
-            wp.synchronize_device(self.model.device)
-            setup_time = time.perf_counter() - wall_start
-            self.check_finite(0, 0.0)
-            self.refresh()
-            self.record(0, 0.0, 0.0, "initial", output=True)
-            self.write_output(0, 0.0, 0)
-            next_output = 1
+            if self.resume is None:
+                integrator.predict(self.state, 0.0)  # zero-length drift
+                self.derivatives()
+                wp.synchronize_device(self.model.device)
+                setup_time = time.perf_counter() - wall_start
+                self.check_finite(0, 0.0)
+                self.refresh()
+                self.record(0, 0.0, 0.0, "initial", output=True)
+                self.write_output(0, 0.0, 0)
+                next_output = 1
+            else:  # the state is the snapshot's: refresh what the step after an output reads
+                step, t, next_output = self.resume
+                self.refresh()
+                setup_time = time.perf_counter() - wall_start
             step_start = time.perf_counter()
             while next_output < len(times):
                 dt, limiter = integrator.control(self.state)
@@ -278,11 +319,14 @@ def write_config(out_dir: Path, scene: Scene, params, setup: SceneSetup, options
 
 
 def run_scene(scene: Scene, params, options: RunOptions, out_dir: Path,
-              setup: SceneSetup | None = None) -> RunResult:
-    """Set up and run ``scene`` with ``params``, writing every output into ``out_dir``."""
+              setup: SceneSetup | None = None, restart: Path | None = None) -> RunResult:
+    """Set up and run ``scene`` with ``params``, writing every output into ``out_dir``;
+    with ``restart``, continue from that snapshot of an earlier run of the same parameters."""
     setup = scene.setup(params) if setup is None else setup
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     sim = Simulation(scene, params, setup, options, out_dir)
+    if restart is not None:
+        sim.restore(restart)
     write_config(out_dir, scene, params, setup, options, sim.scheme.stage_lines())
     return sim.run()

@@ -3,7 +3,10 @@
 ``/Header`` attributes Time, Step, Dimension, NumPart_Total, Scene; fluid particles under
 ``/PartType0`` and boundary particles under ``/Boundary``, each with Coordinates (N, 3),
 Velocities (N, 3), Masses, Density, Pressure, InternalEnergy, SmoothingLength, SoundSpeed,
-ParticleIDs.
+ParticleIDs. ``/Restart`` holds, for all particles in storage order, what the leapfrog carries
+from one step to the next (the last force evaluation's accelerations and rates, signal
+velocities) and, as attributes, the output counter and the per-step probe series, so that a
+run resumed from a snapshot continues bit for bit.
 """
 
 from __future__ import annotations
@@ -21,10 +24,14 @@ DATASETS = {  # HDF5 name -> State field
     "SoundSpeed": "sound_speed", "ParticleIDs": "id",
 }
 GROUPS = {0: "PartType0", 1: "Boundary"}
+RESTART = {  # HDF5 name -> State field
+    "Acceleration": "accel", "InternalEnergyRate": "du_dt", "DensityRate": "drho_dt",
+    "SignalVelocity": "v_signal",
+}
 
 
 def write_snapshot(path: Path, host: dict[str, np.ndarray], *, time: float, step: int,
-                   dim: int, scene: str) -> None:
+                   dim: int, scene: str, restart: dict | None = None) -> None:
     kind = host["kind"]
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
@@ -42,11 +49,20 @@ def write_snapshot(path: Path, host: dict[str, np.ndarray], *, time: float, step
                 group = f.create_group(group_name)
                 for name, key in DATASETS.items():
                     group.create_dataset(name, data=host[key][select])
+            if restart is not None:
+                group = f.create_group("Restart")
+                for name, key in RESTART.items():
+                    group.create_dataset(name, data=host[key])
+                for key, value in restart.items():
+                    group.attrs[key] = value
 
 
 def read_snapshot(path: Path) -> tuple[dict, dict[str, dict[str, np.ndarray]]]:
-    """(header attributes, {group: {dataset: array}})."""
+    """(header attributes, {group: {dataset: array}}); the Restart group's attributes are
+    under groups["Restart"]["attrs"]."""
     with h5py.File(path, "r") as f:
         header = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f["Header"].attrs.items()}
         groups = {g: {name: f[g][name][()] for name in f[g]} for g in f if g != "Header"}
+        if "Restart" in f:
+            groups["Restart"]["attrs"] = dict(f["Restart"].attrs)
     return header, groups
