@@ -120,7 +120,7 @@ class Simulation:
         self.diagnostics.record(DiagnosticsRow(*json.loads(attrs["FirstDiagnostics"])))
         self.limiters.update(json.loads(attrs["Limiters"]))
         columns = json.loads(attrs["ProbeColumns"])
-        self.probe_rows = [dict(zip(columns, map(float, row))) for row in attrs["Probes"]]
+        self.probe_rows = [dict(zip(columns, map(float, row))) for row in extra["Probes"]]
         self.resume = (int(header["Step"]), float(header["Time"]), int(attrs["NextOutput"]))
 
     # -- force evaluation -------------------------------------------------------------------

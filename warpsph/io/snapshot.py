@@ -53,8 +53,11 @@ def write_snapshot(path: Path, host: dict[str, np.ndarray], *, time: float, step
                 group = f.create_group("Restart")
                 for name, key in RESTART.items():
                     group.create_dataset(name, data=host[key])
-                for key, value in restart.items():
-                    group.attrs[key] = value
+                for key, value in restart.items():  # arrays as datasets (attributes <= 64 KiB)
+                    if isinstance(value, np.ndarray):
+                        group.create_dataset(key, data=value)
+                    else:
+                        group.attrs[key] = value
 
 
 def read_snapshot(path: Path) -> tuple[dict, dict[str, dict[str, np.ndarray]]]:
