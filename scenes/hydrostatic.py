@@ -15,7 +15,7 @@ import numpy as np
 
 from warpsph.config import ConfigError, param
 from warpsph.geometry import lattice, tank_walls
-from warpsph.scene import Scene, SceneSetup, WaterNumerics, water_initial
+from warpsph.scene import Scene, SceneSetup, WaterNumerics, script_main, water_initial
 
 
 @dataclass(frozen=True)
@@ -106,6 +106,4 @@ SCENE = Scene(
 )
 
 if __name__ == "__main__":
-    from warpsph.cli import main
-
-    sys.exit(main(["run", __file__, *sys.argv[1:]]))
+    sys.exit(script_main(__file__))

@@ -20,7 +20,7 @@ import numpy as np
 from warpsph.config import ConfigError, param
 from warpsph.exact.sedov import SedovSolution
 from warpsph.kernels.smoothing import host_w
-from warpsph.scene import GasNumerics, Scene, SceneSetup
+from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
 from warpsph.state import InitialConditions
 
 
@@ -147,6 +147,4 @@ SCENE = Scene(
 )
 
 if __name__ == "__main__":
-    from warpsph.cli import main
-
-    sys.exit(main(["run", __file__, *sys.argv[1:]]))
+    sys.exit(script_main(__file__))

@@ -15,7 +15,7 @@ import numpy as np
 from warpsph.config import ConfigError, param
 from warpsph.exact.riemann import GasState, RiemannSolution
 from warpsph.kernels.smoothing import SUPPORT, lattice_density_factor
-from warpsph.scene import GasNumerics, Scene, SceneSetup
+from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
 from warpsph.state import InitialConditions
 
 
@@ -151,6 +151,4 @@ SCENE = Scene(
 )
 
 if __name__ == "__main__":
-    from warpsph.cli import main
-
-    sys.exit(main(["run", __file__, *sys.argv[1:]]))
+    sys.exit(script_main(__file__))

@@ -142,6 +142,13 @@ def water_initial(numerics: WaterNumerics, physics: WeaklyCompressiblePhysics, f
                              kind=kind, rho=rho)
 
 
+def script_main(path: str) -> int:
+    """``python scenes/<name>.py [run options]``: the same as ``warpsph run <path> ...``."""
+    from .cli import main
+
+    return main(["run", path, *sys.argv[1:]])
+
+
 def _where(err: Exception, path: Path) -> str:
     """file:line of the error inside the scene script (or the script itself)."""
     if isinstance(err, SyntaxError) and err.lineno:
