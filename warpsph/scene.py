@@ -26,6 +26,7 @@ BUILTIN = {
     "sedov": "warpsph.scenes.sedov",
     "dam-break": "warpsph.scenes.dam_break",
     "hydrostatic": "warpsph.scenes.hydrostatic",
+    "noh": "warpsph.scenes.noh",
 }
 
 #: default eta = h (rho/m)^(1/d) per smoothing function (neighbour target)

@@ -1,0 +1,122 @@
+"""Noh (1987) implosion: cold gas streaming radially inward at speed v0 onto the centre.
+
+An infinitely strong shock moves outward at r_s = t/3 (gamma = 5/3); behind it the gas is at
+rest with density rho0 ((gamma+1)/(gamma-1))^d = 16 (2-D), 64 (3-D); ahead of it the
+pressureless inflow has rho0 (1 + v0 t / r)^(d-1). Particles fill the box [-0.5, 0.5]^d; with
+p0 ~ 0 the inflow is ballistic, so the free box edges cannot reach the shocked region while
+r_s + v0 t < 0.5 (t < 0.375 / v0). Errors: the median density of the particles in
+0.3 r_s < r < 0.8 r_s (away from the wall-heating dip at the centre and from the smeared
+front) against the plateau value, and the shock radius (where the binned density first falls
+below the mean of the plateau and the pre-shock density) against t/3.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from warpsph.config import ConfigError, param
+from warpsph.geometry import lattice
+from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
+from warpsph.state import InitialConditions
+
+
+@dataclass(frozen=True)
+class NohParams(GasNumerics):
+    dim: int = param(2, "dimension (2 or 3)", ge=2, le=3)
+    gamma: float = param(5.0 / 3.0, "adiabatic index", gt=1.0)
+    v0: float = param(1.0, "inflow speed", "length/time", gt=0.0)
+    rho0: float = param(1.0, "initial density", "mass/length^d", gt=0.0)
+    p0: float = param(1e-6, "initial pressure (near zero)", "energy/length^d", gt=0.0)
+    n: int = param(100, "particles per box side", ge=8, le=400)
+    t_end: float = param(0.3, "end time", "time", gt=0.0)
+
+
+@dataclass(frozen=True)
+class NohReference:
+    dim: int
+    gamma: float
+    v0: float
+    rho0: float
+    dx: float
+
+    def plateau(self) -> float:
+        return self.rho0 * ((self.gamma + 1.0) / (self.gamma - 1.0)) ** self.dim
+
+    def shock_speed(self) -> float:
+        return 0.5 * (self.gamma - 1.0) * self.v0  # 1/3 for gamma = 5/3
+
+    def errors(self, host: dict[str, np.ndarray], t: float, probes=()) -> dict:
+        r = np.linalg.norm(host["x"].astype(np.float64), axis=1)
+        rho = host["rho"].astype(np.float64)
+        r_s = self.shock_speed() * t
+        inner = (r > 0.3 * r_s) & (r < 0.8 * r_s)
+        median = float(np.median(rho[inner])) if inner.any() else float("nan")
+        # measured front: outermost bin (width dx/2) whose mean density is above the mean of
+        # the plateau and the pre-shock density just outside the shock
+        pre = self.rho0 * (1.0 + self.v0 * t / r_s) ** (self.dim - 1)
+        edges = np.arange(0.0, 2.0 * r_s, 0.5 * self.dx)
+        index = np.digitize(r, edges) - 1
+        ok = (index >= 0) & (index < len(edges) - 1)
+        count = np.bincount(index[ok], minlength=len(edges) - 1)
+        total = np.bincount(index[ok], weights=rho[ok], minlength=len(edges) - 1)
+        mean = np.where(count > 0, total / np.maximum(count, 1), 0.0)
+        above = np.flatnonzero(mean > 0.5 * (self.plateau() + pre))
+        radius = float(0.5 * (edges[above[-1]] + edges[above[-1] + 1])) if above.size else float("nan")
+        return {
+            "plateau_density_median": median, "plateau_density_exact": self.plateau(),
+            "plateau_rel_error": abs(median - self.plateau()) / self.plateau(),
+            "plateau_particles": int(inner.sum()),
+            "shock_radius": radius, "shock_radius_exact": r_s,
+            "shock_radius_rel_error": abs(radius - r_s) / r_s,
+            "definitions": "median particle density in 0.3 r_s < r < 0.8 r_s against "
+                           "((gamma+1)/(gamma-1))^d rho0; shock radius: outermost radial bin "
+                           "(dx/2) above the mean of plateau and pre-shock density",
+        }
+
+
+    def plot(self, plt, host: dict[str, np.ndarray], t: float, probes=()):
+        """Particle density against radius with the exact solution."""
+        r = np.linalg.norm(host["x"].astype(np.float64), axis=1)
+        r_s = self.shock_speed() * t
+        rs = np.linspace(1e-3, 0.5, 2000)
+        exact = np.where(rs < r_s, self.plateau(), self.rho0 * (1.0 + self.v0 * t / rs) ** (self.dim - 1))
+        fig, ax = plt.subplots(figsize=(8, 5))
+        ax.plot(r, host["rho"], ",", color="tab:blue", alpha=0.4, label="particles")
+        ax.plot(rs, exact, "k-", lw=1.2, label="Noh (1987)")
+        ax.axvspan(0.3 * r_s, 0.8 * r_s, color="tab:orange", alpha=0.15, label="measured plateau")
+        ax.set_xlim(0, min(0.5, 3 * r_s))
+        ax.set_xlabel("r")
+        ax.set_ylabel("density")
+        ax.legend()
+        return fig
+
+
+def setup(p: NohParams) -> SceneSetup:
+    d = p.dim
+    if p.v0 * p.t_end * (1.0 + 0.5 * (p.gamma - 1.0)) >= 0.5:
+        raise ConfigError("noh: the box edge reaches the shock before t_end "
+                          "(need (1 + (gamma-1)/2) v0 t_end < 0.5)")
+    dx = 1.0 / p.n
+    x = lattice([-0.5] * d, [0.5] * d, dx, d)
+    n = len(x)
+    r = np.linalg.norm(x, axis=1)
+    v = -p.v0 * x / r[:, None]
+    mass = p.rho0 * dx**d
+    u = np.full(n, p.p0 / ((p.gamma - 1.0) * p.rho0))
+    ic = InitialConditions(x=x, v=v, u=u, m=np.full(n, mass), h=np.full(n, p.resolved_eta() * dx))
+    ref = NohReference(d, p.gamma, p.v0, p.rho0, dx)
+    return SceneSetup(ic, p.gas_physics(dim=d, gamma=p.gamma), p.t_end, ref)
+
+
+SCENE = Scene(
+    name="noh",
+    summary="Noh implosion (2-D or 3-D): infinitely strong shock, density 16 / 64 behind it",
+    parameters=NohParams,
+    setup=setup,
+)
+
+if __name__ == "__main__":
+    sys.exit(script_main(__file__))
