@@ -58,7 +58,9 @@ class ShockTubeReference:
         exact = self.solution.sample(x, t)
         length = self.x_max - self.x_min
         out = {"norm": "L1 = sum_i |q_i - q_exact(x_i)| dx_i / (x_max - x_min), "
-                       "dx_i = (x_{i+1} - x_{i-1})/2, particles in [x_min, x_max]"}
+                       "dx_i = (x_{i+1} - x_{i-1})/2, particles in [x_min, x_max]; shock position "
+                       "where rho crosses (rho*_R + rho_R)/2, error relative to the distance "
+                       "travelled"}
         for name, q, q_ex in (("density", rho, exact[0]), ("velocity", vel, exact[1]),
                               ("pressure", p, exact[2])):
             out[f"l1_{name}"] = float(np.sum(np.abs(q - q_ex)[inside] * dx[inside]) / length)
@@ -71,6 +73,16 @@ class ShockTubeReference:
         margin = 2.0 * self.support * h
         plateau = (x > x0 + waves["left_tail"] * t + margin) & (
             x < x0 + waves["right_tail"] * t - margin) & inside
+        right = self.solution.right
+        if star.p > right.p:  # right-moving shock: where rho crosses (rho*_R + rho_R) / 2
+            level = 0.5 * (star.rho_right + right.rho)
+            above = np.flatnonzero((rho > level) & (x < self.x_max))
+            if above.size and above[-1] + 1 < len(x):
+                k = above[-1]
+                x_shock = x[k] + (rho[k] - level) / (rho[k] - rho[k + 1]) * (x[k + 1] - x[k])
+                exact = x0 + waves["right_head"] * t
+                out.update(shock_position=float(x_shock), shock_position_exact=float(exact),
+                           shock_position_rel_error=abs(x_shock - exact) / abs(exact - x0))
         if plateau.sum() >= 3:
             p_med, v_med = float(np.median(p[plateau])), float(np.median(vel[plateau]))
             out.update(plateau_particles=int(plateau.sum()), p_star=p_med, p_star_exact=star.p,
