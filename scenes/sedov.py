@@ -37,6 +37,8 @@ class SedovParams(GasNumerics):
     p0: float | None = param(None, "ambient pressure; auto: 1e-6 rho0", "energy/length^d", gt=0.0)
     n: int = param(32, "particles per box side", ge=8, le=400)
     t_end: float = param(0.05, "end time", "time", gt=0.0)
+    single_particle: bool = param(False, "all the energy in the particle nearest the centre "
+                                  "(odd n puts one at the centre) instead of kernel-weighted")
 
 
 @dataclass(frozen=True)
@@ -125,8 +127,11 @@ def setup(p: SedovParams) -> SceneSetup:
     eta = p.resolved_eta()
     h = eta * dx
     r = np.linalg.norm(x, axis=1)
-    weights = host_w(p.smoothing, d, r, h)
-    if np.count_nonzero(weights) < 2:
+    if p.single_particle:
+        weights = (np.arange(n) == np.argmin(r)).astype(float)
+    else:
+        weights = host_w(p.smoothing, d, r, h)
+    if not p.single_particle and np.count_nonzero(weights) < 2:
         raise ConfigError("sedov: too few particles to deposit the energy on")
     u = np.full(n, p0 / ((p.gamma - 1.0) * p.rho0))
     u += p.energy * weights / weights.sum() / mass

@@ -24,3 +24,26 @@ def test_near_vacuum_double_rarefaction(scene_run, precision):
     report, _ = scene_run("shock-tube", DOUBLE_RAREFACTION, precision=precision, outputs=2)
     e = report["errors"]
     assert e["l1_density"] <= 1e-2 and e["l1_velocity"] <= 3e-2 and e["l1_pressure"] <= 1e-2
+
+
+SINGLE_PARTICLE = ["dim=2", "n=51", "t_end=0.1", "single_particle=true", "p0=1e-8"]
+
+
+def test_single_particle_sedov_has_the_required_contrast():
+    from warpsph.config import apply_overrides
+    from warpsph.scene import load_scene
+
+    scene = load_scene("sedov")
+    u = scene.setup(apply_overrides(scene.defaults(), SINGLE_PARTICLE)).initial.u
+    assert (u > 1e-6).sum() == 1 and u.max() / u.min() > 1e10  # 1.7e11
+
+
+@pytest.mark.parametrize("precision", ["float32", "float64"])
+def test_sedov_with_the_energy_in_one_particle(scene_run, precision):
+    """Energy contrast 1.7e11 between one particle and the rest: the Courant condition on the
+    signal velocity holds it without tuning; radius within 3 % (measured 0.2 %), energy 4e-4."""
+    report, _ = scene_run("sedov", SINGLE_PARTICLE, precision=precision, outputs=2)
+    e = report["errors"]
+    assert e["shock_radius_rel_error"] <= 0.03
+    assert 1.8 <= e["peak_density"] <= 4.6  # a single-particle start overshoots 4 (measured 4.3)
+    assert report["conservation"]["energy_rel_change"] <= 1e-3
