@@ -18,15 +18,16 @@ def probes(out):
     return T, np.array([float(r["front_x"]) for r in rows]), np.array([float(r["column_height"]) for r in rows])
 
 
-def assert_no_leaks(out, tank, dim):
-    """Every fluid particle of every snapshot is inside the tank's inner faces."""
+def assert_no_leaks(out, tank, dim, slack=0.0):
+    """Every fluid particle of every snapshot is inside the tank's inner faces (or, with
+    ``slack``, no further than that beyond them)."""
     for path in sorted((out / "snapshots").glob("*.h5")):
         _, groups = read_snapshot(path)
         x = groups["PartType0"]["Coordinates"]
-        assert x[:, 0].min() > 0.0 and x[:, 0].max() < tank[0], path.name
-        assert x[:, dim - 1].min() > 0.0, path.name
+        assert x[:, 0].min() > -slack and x[:, 0].max() < tank[0] + slack, path.name
+        assert x[:, dim - 1].min() > -slack, path.name
         if dim == 3:
-            assert x[:, 1].min() > 0.0 and x[:, 1].max() < tank[1], path.name
+            assert x[:, 1].min() > -slack and x[:, 1].max() < tank[1] + slack, path.name
 
 
 def test_dam_break_2d_against_martin_moyce(scene_run):
