@@ -39,6 +39,7 @@ def run_with_injection(out, field, index, value, at_step=12):
     ("x", np.inf, "non-finite x at step 12"),
     ("u", -1.0, "negative internal energy at step 12"),
     ("h", 0.0, "non-positive smoothing length at step 12"),
+    ("h", 100.0, "smoothing-length blow-up (h above half the particles' extent) at step 12"),
 ])
 def test_injected_fault_stops_the_run(tmp_path, field, value, message):
     out = tmp_path / "run"

@@ -181,8 +181,8 @@ class Simulation:
             write_rows(self.out_dir / "probes.csv", self.probe_outputs)
 
     def check_finite(self, step: int, t: float) -> None:
-        """The run's guard: non-finite values, then non-positive density or h, negative u
-        (never clamped: the run stops and says where)."""
+        """The run's guard: non-finite values, then non-positive density or h, h larger than
+        half the particle cloud, negative u (never clamped: the run stops and says where)."""
         s, n = self.state, self.model.n_moving
         arrays = {"x": s.x, "v": s.v, "u": s.u, "rho": s.rho, "h": s.h, "pressure": s.pressure}
         arrays = {name: a.numpy()[:n].reshape(n, -1) for name, a in arrays.items()}
@@ -191,8 +191,11 @@ class Simulation:
             problems = [("non-finite " + ", ".join(non_finite),
                          ~np.all([np.isfinite(a).all(axis=1) for a in arrays.values()], axis=0))]
         else:
+            extent = float(np.ptp(arrays["x"], axis=0).max())
             problems = [("non-positive density", arrays["rho"][:, 0] <= 0),
                         ("non-positive smoothing length", arrays["h"][:, 0] <= 0),
+                        ("smoothing-length blow-up (h above half the particles' extent)",
+                         arrays["h"][:, 0] > 0.5 * extent),
                         ("negative internal energy", arrays["u"][:, 0] < 0)]
         for what, mask in problems:
             if mask.any():
