@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from warpsph.config import ConfigError, param
-from warpsph.geometry import lattice
+from warpsph.geometry import lattice, radial_profile
 from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
 from warpsph.state import InitialConditions
 
@@ -57,14 +57,9 @@ class NohReference:
         # measured front: outermost bin (width dx/2) whose mean density is above the mean of
         # the plateau and the pre-shock density just outside the shock
         pre = self.rho0 * (1.0 + self.v0 * t / r_s) ** (self.dim - 1)
-        edges = np.arange(0.0, 2.0 * r_s, 0.5 * self.dx)
-        index = np.digitize(r, edges) - 1
-        ok = (index >= 0) & (index < len(edges) - 1)
-        count = np.bincount(index[ok], minlength=len(edges) - 1)
-        total = np.bincount(index[ok], weights=rho[ok], minlength=len(edges) - 1)
-        mean = np.where(count > 0, total / np.maximum(count, 1), 0.0)
+        centres, mean = radial_profile(host["x"], rho, np.arange(0.0, 2.0 * r_s, 0.5 * self.dx))
         above = np.flatnonzero(mean > 0.5 * (self.plateau() + pre))
-        radius = float(0.5 * (edges[above[-1]] + edges[above[-1] + 1])) if above.size else float("nan")
+        radius = float(centres[above[-1]]) if above.size else float("nan")
         return {
             "plateau_density_median": median, "plateau_density_exact": self.plateau(),
             "plateau_rel_error": abs(median - self.plateau()) / self.plateau(),

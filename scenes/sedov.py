@@ -19,6 +19,7 @@ import numpy as np
 
 from warpsph.config import ConfigError, param
 from warpsph.exact.sedov import SedovSolution
+from warpsph.geometry import radial_profile
 from warpsph.kernels.smoothing import host_w
 from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
 from warpsph.state import InitialConditions
@@ -49,16 +50,8 @@ class SedovReference:
 
     def radial_profile(self, host: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """Bin centres and mean particle density per radial bin."""
-        r = np.linalg.norm(host["x"].astype(np.float64), axis=1)
-        rho = host["rho"].astype(np.float64)
         edges = np.arange(0.0, self.r_max + 0.5 * self.bin_width, self.bin_width)
-        index = np.digitize(r, edges) - 1
-        ok = (index >= 0) & (index < len(edges) - 1)
-        count = np.bincount(index[ok], minlength=len(edges) - 1)
-        total = np.bincount(index[ok], weights=rho[ok], minlength=len(edges) - 1)
-        centres = 0.5 * (edges[1:] + edges[:-1])
-        filled = count > 0
-        return centres[filled], total[filled] / count[filled]
+        return radial_profile(host["x"], host["rho"], edges)
 
     def shock_radius(self, centres: np.ndarray, profile: np.ndarray) -> tuple[float, float, float]:
         """(R, r_peak, r_half): midpoint of the profile peak and its outer half-maximum."""

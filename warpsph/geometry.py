@@ -1,4 +1,4 @@
-"""Particle lattices for scenes: boxes of fluid and the wall layers of a tank.
+"""Particle lattices for scenes (boxes of fluid, the wall layers of a tank) and radial binning.
 
 Positions are (N, 3) with unused components zero. The vertical axis is the last one in use
 (y in 2-D, z in 3-D); the tank's inner faces are at 0 and at its length/width, its floor at 0.
@@ -33,3 +33,16 @@ def tank_walls(size, dx: float, layers: int, dim: int) -> np.ndarray:
         if k < dim - 1:
             inside &= x[:, k] < size[k]
     return x[~inside]
+
+
+def radial_profile(x: np.ndarray, values: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Centres and mean ``values`` of the radial bins [edges[k], edges[k+1]) holding particles."""
+    r = np.linalg.norm(np.asarray(x, dtype=np.float64), axis=1)
+    values = np.asarray(values, dtype=np.float64)
+    index = np.digitize(r, edges) - 1
+    ok = (index >= 0) & (index < len(edges) - 1)
+    count = np.bincount(index[ok], minlength=len(edges) - 1)
+    total = np.bincount(index[ok], weights=values[ok], minlength=len(edges) - 1)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    filled = count > 0
+    return centres[filled], total[filled] / count[filled]
