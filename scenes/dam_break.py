@@ -19,7 +19,7 @@ import numpy as np
 
 from warpsph.config import ConfigError, param
 from warpsph.exact.experiments import martin_moyce_front
-from warpsph.geometry import lattice, tank_walls
+from warpsph.geometry import lattice, tank_domain, tank_walls
 from warpsph.scene import Scene, SceneSetup, WaterNumerics, script_main, water_initial
 
 
@@ -146,7 +146,8 @@ def setup(p: DamBreakParams) -> SceneSetup:
     walls = tank_walls(tank, p.dx, p.wall_layers(), d)
     ic = water_initial(p, physics, fluid, walls, p.dx, surface=H)
     reference = MartinMoyceReference(a=a, g=p.g, n_squared=H / a)
-    return SceneSetup(ic, physics, p.t_end, reference, probes=FrontProbe(p.dx, d))
+    return SceneSetup(ic, physics, p.t_end, reference, probes=FrontProbe(p.dx, d),
+                      domain=tank_domain(tank, p.wall_layers() * p.dx, d))
 
 
 SCENE = Scene(

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from warpsph.config import ConfigError, param
-from warpsph.geometry import lattice, tank_walls
+from warpsph.geometry import lattice, tank_domain, tank_walls
 from warpsph.scene import Scene, SceneSetup, WaterNumerics, script_main, water_initial
 
 
@@ -95,7 +95,8 @@ def setup(p: HydrostaticParams) -> SceneSetup:
     walls = tank_walls(size[:-1] + [1.5 * p.depth], p.dx, p.wall_layers(), d)
     ic = water_initial(p, physics, fluid, walls, p.dx, surface=p.depth)
     ref = HydrostaticReference(p.depth, p.rho0, p.g, p.eta * p.dx, p.dx, d)
-    return SceneSetup(ic, physics, p.t_end, ref, probes=HydrostaticProbe(p.dx, d))
+    return SceneSetup(ic, physics, p.t_end, ref, probes=HydrostaticProbe(p.dx, d),
+                      domain=tank_domain(size, p.wall_layers() * p.dx, d))
 
 
 SCENE = Scene(

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from warpsph.config import ConfigError, param
-from warpsph.geometry import lattice, radial_profile
+from warpsph.geometry import Domain, lattice, radial_profile
 from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
 from warpsph.state import InitialConditions
 
@@ -103,7 +103,9 @@ def setup(p: NohParams) -> SceneSetup:
     u = np.full(n, p.p0 / ((p.gamma - 1.0) * p.rho0))
     ic = InitialConditions(x=x, v=v, u=u, m=np.full(n, mass), h=np.full(n, p.resolved_eta() * dx))
     ref = NohReference(d, p.gamma, p.v0, p.rho0, dx)
-    return SceneSetup(ic, p.gas_physics(dim=d, gamma=p.gamma), p.t_end, ref)
+    # the flow is inward: a particle beyond the box (plus 4 dx) was flung out
+    domain = Domain.around([-0.5] * d, [0.5] * d, 4.0 * dx, d)
+    return SceneSetup(ic, p.gas_physics(dim=d, gamma=p.gamma), p.t_end, ref, domain=domain)
 
 
 SCENE = Scene(

@@ -19,7 +19,7 @@ import numpy as np
 
 from warpsph.config import ConfigError, param
 from warpsph.exact.sedov import SedovSolution
-from warpsph.geometry import radial_profile
+from warpsph.geometry import Domain, radial_profile
 from warpsph.kernels.smoothing import host_w
 from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
 from warpsph.state import InitialConditions
@@ -134,7 +134,9 @@ def setup(p: SedovParams) -> SceneSetup:
         raise ConfigError(f"sedov: the shock reaches r = {solution.shock_radius(p.t_end):.3f} by "
                           "t_end, beyond the box (0.45); lower t_end or energy")
     ref = SedovReference(solution, bin_width=0.5 * dx, r_max=0.5)
-    return SceneSetup(ic, p.gas_physics(dim=d, gamma=p.gamma), p.t_end, ref)
+    # the shock stays inside 0.45 and the cold ambient gas barely moves: 4 dx of margin
+    domain = Domain.around([-0.5] * d, [0.5] * d, 4.0 * dx, d)
+    return SceneSetup(ic, p.gas_physics(dim=d, gamma=p.gamma), p.t_end, ref, domain=domain)
 
 
 SCENE = Scene(

@@ -1,4 +1,4 @@
-"""1-D Riemann problem (default: Sod 1978) with equal-mass particles, against the exact solution.
+"""1-D Riemann problem (default: Sod 1978) with equal- or two-mass particles vs the exact solution.
 
 The tube [x_min, x_max] is extended on both sides by buffers of the end states, long enough that
 the rarefaction from each free end cannot reach [x_min, x_max] before t_end; errors are measured
@@ -14,6 +14,7 @@ import numpy as np
 
 from warpsph.config import ConfigError, param
 from warpsph.exact.riemann import GasState, RiemannSolution
+from warpsph.geometry import Domain
 from warpsph.kernels.smoothing import SUPPORT, lattice_density_factor
 from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
 from warpsph.state import InitialConditions
@@ -33,6 +34,8 @@ class ShockTubeParams(GasNumerics):
     x_max: float = param(0.5, "right end of the measured tube", "length")
     t_end: float = param(0.2, "end time", "time", gt=0.0)
     n_left: int = param(400, "particles in the left state on [x_min, x0]", ge=2)
+    n_right: int | None = param(None, "particles in the right state on [x0, x_max]; auto: "
+                                "equal masses (n_left rho_r / rho_l scaled by the lengths)", ge=2)
 
 
 @dataclass(frozen=True)
@@ -123,11 +126,13 @@ def setup(p: ShockTubeParams) -> SceneSetup:
         raise ConfigError(f"shock tube: {err}") from None
     eta = p.resolved_eta()
     support = SUPPORT[p.smoothing]
-    # Equal masses on two uniform lattices whose SPH density (not m/dx) is rho_l and rho_r.
+    # Two uniform lattices whose SPH density (not m/dx) is rho_l and rho_r: equal masses, or
+    # n_right particles on the right (for density contrasts that equal masses cannot resolve).
     lattice = lattice_density_factor(p.smoothing, eta)
     dx_l = (p.x0 - p.x_min) / p.n_left
-    mass = p.rho_l * dx_l / lattice
-    dx_r = lattice * mass / p.rho_r
+    mass_l = p.rho_l * dx_l / lattice
+    dx_r = lattice * mass_l / p.rho_r if p.n_right is None else (p.x_max - p.x0) / p.n_right
+    mass_r = p.rho_r * dx_r / lattice
     # Buffers: a disturbance from a free end travels inwards at most at c + |v| (vacuum
     # rarefaction head); 20 % and four kernel supports of margin.
     buffers = []
@@ -149,10 +154,15 @@ def setup(p: ShockTubeParams) -> SceneSetup:
     vel[:, 0] = np.where(left, p.v_l, p.v_r)
     rho = np.where(left, p.rho_l, p.rho_r)
     u = np.where(left, p.p_l, p.p_r) / ((p.gamma - 1.0) * rho)
+    mass = np.where(left, mass_l, mass_r)
     h = eta * mass / rho
-    ic = InitialConditions(x=pos, v=vel, u=u, m=np.full(n, mass), h=h)
+    ic = InitialConditions(x=pos, v=vel, u=u, m=mass, h=h)
     ref = ShockTubeReference(solution, p.x_min, p.x_max, support)
-    return SceneSetup(ic, p.gas_physics(dim=1, gamma=p.gamma), p.t_end, ref)
+    # a free end expands into vacuum at most at |v| + 2 c / (gamma - 1) (Toro 2009, eq. 4.82)
+    reach = max(1.2 * (abs(v) + 2.0 * np.sqrt(p.gamma * pr / rho) / (p.gamma - 1.0)) * p.t_end
+                for rho, pr, v in ((p.rho_l, p.p_l, p.v_l), (p.rho_r, p.p_r, p.v_r)))
+    domain = Domain.around([x[0]], [x[-1]], reach + 4.0 * support * float(h.max()), 1)
+    return SceneSetup(ic, p.gas_physics(dim=1, gamma=p.gamma), p.t_end, ref, domain=domain)
 
 
 SCENE = Scene(

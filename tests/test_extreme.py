@@ -1,4 +1,5 @@
-"""Stiff shock tubes through the shock-tube parameters (Toro 2009, table 4.1), both precisions."""
+"""Extreme cases: stiff shock tubes (Toro 2009, table 4.1, and a 1e3 density / 1e6 energy
+contrast), Sedov with the energy in one particle, a stiff dam break; both precisions where cheap."""
 
 import pytest
 
@@ -24,6 +25,26 @@ def test_near_vacuum_double_rarefaction(scene_run, precision):
     report, _ = scene_run("shock-tube", DOUBLE_RAREFACTION, precision=precision, outputs=2)
     e = report["errors"]
     assert e["l1_density"] <= 1e-2 and e["l1_velocity"] <= 3e-2 and e["l1_pressure"] <= 1e-2
+
+
+# Density ratio 1e3 and internal-energy ratio 1e6 (pressure ratio 1e9): a strong shock into
+# cold, light gas. Equal masses would leave the light state with one particle per 1000 on the
+# left, so the right state gets its own lattice (mass ratio 250).
+CONTRAST = ["rho_r=1e-3", "p_r=1e-9", "t_end=0.1", "n_left=800", "n_right=200"]
+
+
+@pytest.mark.parametrize("precision", ["float32", "float64"])
+def test_density_1e3_energy_1e6_contrast(scene_run, precision):
+    """Shock position within 3 % of its travel, star plateau within 10 % (measured, both
+    precisions: 1.9 %, p* 2.8 %, u* 2.2 %; they converge with n_left = 400 / 800 / 1600 and
+    n_right = n_left / 4: shock 6.7 / 1.9 / 0.25 %). The rarefied dense gas next to the contact
+    has 1/27 of its initial density, so equal-mass particles there are 27 dx_l apart: that is
+    what limits the coarse runs."""
+    report, _ = scene_run("shock-tube", CONTRAST, precision=precision, outputs=2)
+    e = report["errors"]
+    assert e["shock_position_rel_error"] <= 0.03
+    assert e["p_star_rel_error"] <= 0.10 and e["u_star_rel_error"] <= 0.10
+    assert report["conservation"]["energy_rel_change"] < 1e-4  # measured 3.5e-6 / 4.7e-6
 
 
 SINGLE_PARTICLE = ["dim=2", "n=51", "t_end=0.1", "single_particle=true", "p0=1e-8"]
@@ -66,3 +87,11 @@ def test_stiff_dam_break_past_the_impact(scene_run):
     assert c["energy_rel_growth_max"] <= 1e-5
     assert e["front_rel_error_max_aligned"] <= 0.10
     assert_no_leaks(out, (4.0, None), 2, slack=0.5 * 0.04)
+
+
+def test_float64_runs_the_tube_float32_cannot_resolve(scene_run):
+    """Sod moved to x = 2000: float32 is refused before the run (test_cli); silently it gave
+    20x the L1 error. In float64 the errors are those of the tube at the origin (3.4e-3)."""
+    report, _ = scene_run("shock-tube", ["x0=2000", "x_min=1999.5", "x_max=2000.5"],
+                          precision="float64", outputs=2)
+    assert report["errors"]["l1_density"] <= 4e-3 and "float32_resolution_max" not in report

@@ -13,11 +13,11 @@ from warpsph.runner import Simulation, write_config
 from warpsph.scene import load_scene
 
 
-def run_with_injection(out, field, index, value, at_step=12):
+def run_with_injection(out, field, index, value, at_step=12, precision=Precision.FLOAT64):
     scene = load_scene("shock-tube")
     params = apply_overrides(scene.defaults(), ["n_left=50", "t_end=0.05"])
     setup = scene.setup(params)
-    options = RunOptions(precision=Precision.FLOAT64, outputs=5, quiet=True)
+    options = RunOptions(precision=precision, outputs=5, quiet=True)
     sim = Simulation(scene, params, setup, options, out)
     write_config(out, scene, params, setup, options, sim.scheme.stage_lines())
     integrator = sim.scheme.integrator
@@ -40,6 +40,7 @@ def run_with_injection(out, field, index, value, at_step=12):
     ("u", -1.0, "negative internal energy at step 12"),
     ("h", 0.0, "non-positive smoothing length at step 12"),
     ("h", 100.0, "smoothing-length blow-up (h above half the particles' extent) at step 12"),
+    ("x", 50.0, "particle outside the domain [-"),
 ])
 def test_injected_fault_stops_the_run(tmp_path, field, value, message):
     out = tmp_path / "run"
@@ -52,6 +53,18 @@ def test_injected_fault_stops_the_run(tmp_path, field, value, message):
     header, groups = read_snapshot(out / "snapshots" / "snapshot_00000.h5")
     assert header["Step"] == 0 and np.isfinite(groups["PartType0"]["InternalEnergy"]).all()
     assert (out / "diagnostics.csv").read_text().count("\n") >= 12
+
+
+def test_float32_collapse_below_its_resolution_stops_the_run(tmp_path):
+    """A float32 run whose smallest h falls under 500 float32 spacings of the coordinates
+    stops instead of going on with rounded-off pair distances."""
+    out = tmp_path / "run"
+    result = run_with_injection(out, "h", 7, 1e-9, precision=Precision.FLOAT32)
+    assert result.status.startswith("failed: at step 12 (t = ")
+    assert "float32 resolves positions near |x| = " in result.status
+    assert "use --precision float64" in result.status
+    report = json.loads((out / "report.json").read_text())
+    assert report["failed_at_step"] == 12 and report["float32_resolution_max"] > 2e-3
 
 
 def test_unconverged_smoothing_length_exits_1(tmp_path, capsys):

@@ -136,9 +136,10 @@ def cmd_run(args) -> int:
         wp.get_device(args.device)
     except Exception:
         raise ConfigError(f"--device {args.device}: not available on this machine") from None
-    out = _prepare_out_dir(args.out, scene.name, args.overwrite)
+    from .runner import check_precision, run_scene
 
-    from .runner import run_scene
+    check_precision(setup, options)
+    out = _prepare_out_dir(args.out, scene.name, args.overwrite)
 
     result = run_scene(scene, params, options, out, setup=setup, restart=args.restart)
     rep = result.report

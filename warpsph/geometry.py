@@ -6,7 +6,33 @@ Positions are (N, 3) with unused components zero. The vertical axis is the last 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+
+
+@dataclass(frozen=True)
+class Domain:
+    """The axis-aligned box the moving particles must stay in (bounds may be infinite);
+    a particle outside it has escaped: through a wall, or flung out by an instability."""
+
+    lower: tuple[float, float, float]
+    upper: tuple[float, float, float]
+
+    @staticmethod
+    def around(lower, upper, margin: float, dim: int) -> "Domain":
+        """The box [lower - margin, upper + margin] in ``dim`` axes, unbounded in the others."""
+        lo = [lower[k] - margin if k < dim else -np.inf for k in range(3)]
+        hi = [upper[k] + margin if k < dim else np.inf for k in range(3)]
+        return Domain(tuple(lo), tuple(hi))
+
+    def outside(self, x: np.ndarray) -> np.ndarray:
+        """Mask of the rows of ``x`` (N, 3) outside the box."""
+        return np.any((x < np.asarray(self.lower)) | (x > np.asarray(self.upper)), axis=1)
+
+    def describe(self) -> str:
+        return " x ".join(f"[{lo:g}, {hi:g}]" for lo, hi in zip(self.lower, self.upper)
+                          if np.isfinite(lo) or np.isfinite(hi))
 
 
 def lattice(lower, upper, dx: float, dim: int) -> np.ndarray:
@@ -33,6 +59,14 @@ def tank_walls(size, dx: float, layers: int, dim: int) -> np.ndarray:
         if k < dim - 1:
             inside &= x[:, k] < size[k]
     return x[~inside]
+
+
+def tank_domain(size, thickness: float, dim: int) -> Domain:
+    """The inside of an open-topped tank (as in :func:`tank_walls`) grown by the wall
+    thickness on the sides and below, unbounded above: fluid beyond it went through a wall."""
+    lower = [-thickness] * dim + [-np.inf] * (3 - dim)
+    upper = [size[k] + thickness for k in range(dim - 1)] + [np.inf] * (4 - dim)
+    return Domain(tuple(lower), tuple(upper))
 
 
 def radial_profile(x: np.ndarray, values: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

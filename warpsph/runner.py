@@ -14,7 +14,7 @@ import numpy as np
 import warp as wp
 
 from . import __version__
-from .config import ConfigError, RunOptions, to_jsonable
+from .config import ConfigError, Precision, RunOptions, to_jsonable
 from .io import write_json
 from .io.report import Diagnostics, DiagnosticsRow, write_rows
 from .io.snapshot import DATASETS, GROUPS, RESTART, read_snapshot, write_snapshot
@@ -75,6 +75,31 @@ def output_times(t_end: float, outputs: int) -> np.ndarray:
     return np.linspace(0.0, t_end, outputs + 1)
 
 
+#: Largest float32 rounding of a coordinate, in units of the smallest h, that a float32 run
+#: accepts. Measured on Sod (n_left 400) moved away from the origin: the L1 density error grows
+#: by 3 % at 1.3e-3 h, 2.3x at 5e-3 h and 20x at 8e-2 h, with no guard tripping.
+FLOAT32_RESOLUTION_LIMIT = 2e-3
+
+
+def float32_resolution(x: np.ndarray, h: np.ndarray) -> float:
+    """Spacing of float32 numbers at the largest coordinate over the smallest h."""
+    return float(np.spacing(np.float32(np.abs(x).max())) / np.min(h))
+
+
+def float32_resolution_message(x: np.ndarray, h: np.ndarray) -> str:
+    return (f"float32 resolves positions near |x| = {np.abs(x).max():.4g} only to "
+            f"{float32_resolution(x, h):.2g} h_min (limit {FLOAT32_RESOLUTION_LIMIT:g}): use "
+            "--precision float64 or move the scene towards the origin")
+
+
+def check_precision(setup: SceneSetup, options: RunOptions) -> None:
+    """Refuse, before anything is written, a float32 run that cannot resolve its particles."""
+    ic = setup.initial
+    if options.precision is Precision.FLOAT32 and (
+            float32_resolution(ic.x, ic.h) > FLOAT32_RESOLUTION_LIMIT):
+        raise ConfigError(float32_resolution_message(ic.x, ic.h))
+
+
 class Simulation:
     """One run of a scene: state, scheme and the bookkeeping of outputs."""
 
@@ -94,6 +119,7 @@ class Simulation:
         self.probe_outputs: list[dict] = []  # at output times -> probes.csv
         self.limiters: Counter[str] = Counter()
         self.resume: tuple[int, float, int] | None = None  # (step, t, next output) of a restart
+        self.resolution_max = 0.0  # float32 runs: largest float32_resolution seen
 
     def restore(self, snapshot: Path) -> None:
         """Continue from a snapshot of the same scene and parameters (see io.snapshot)."""
@@ -182,7 +208,8 @@ class Simulation:
 
     def check_finite(self, step: int, t: float) -> None:
         """The run's guard: non-finite values, then non-positive density or h, h larger than
-        half the particle cloud, negative u (never clamped: the run stops and says where)."""
+        half the particle cloud, negative u (never clamped: the run stops and says where), a
+        particle outside the scene's domain."""
         s, n = self.state, self.model.n_moving
         arrays = {"x": s.x, "v": s.v, "u": s.u, "rho": s.rho, "h": s.h, "pressure": s.pressure}
         arrays = {name: a.numpy()[:n].reshape(n, -1) for name, a in arrays.items()}
@@ -197,6 +224,16 @@ class Simulation:
                         ("smoothing-length blow-up (h above half the particles' extent)",
                          arrays["h"][:, 0] > 0.5 * extent),
                         ("negative internal energy", arrays["u"][:, 0] < 0)]
+            if self.model.precision is Precision.FLOAT32:
+                resolution = float32_resolution(arrays["x"], arrays["h"])
+                self.resolution_max = max(self.resolution_max, resolution)
+                if resolution > FLOAT32_RESOLUTION_LIMIT:
+                    raise SimulationError(f"at step {step} (t = {t:.6g}) "
+                                          + float32_resolution_message(arrays["x"], arrays["h"]))
+            domain = self.setup.domain
+            if domain is not None:
+                problems.append((f"particle outside the domain {domain.describe()}",
+                                 domain.outside(arrays["x"])))
         for what, mask in problems:
             if mask.any():
                 ids = s.id.numpy()[:n][mask]
@@ -300,6 +337,8 @@ class Simulation:
             "errors": errors,
             "conservation": self.diagnostics.conservation(),
         }
+        if self.model.precision is Precision.FLOAT32:
+            report["float32_resolution_max"] = self.resolution_max
         if failure_step is not None:
             report["failed_at_step"] = failure_step
         write_json(self.out_dir / "report.json", to_jsonable(report))
@@ -326,6 +365,7 @@ def run_scene(scene: Scene, params, options: RunOptions, out_dir: Path,
     """Set up and run ``scene`` with ``params``, writing every output into ``out_dir``;
     with ``restart``, continue from that snapshot of an earlier run of the same parameters."""
     setup = scene.setup(params) if setup is None else setup
+    check_precision(setup, options)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     sim = Simulation(scene, params, setup, options, out_dir)

@@ -17,6 +17,8 @@ from typing import Any, Callable, Protocol
 
 import numpy as np
 
+from .geometry import Domain
+
 from .config import ConfigError, SmoothingKind, param
 from .scheme import GasPhysics, WeaklyCompressiblePhysics
 from .state import InitialConditions
@@ -49,6 +51,8 @@ class SceneSetup:
     reference: Reference | None = None
     #: (host arrays, n_fluid) -> {name: value}, recorded every step, written at outputs
     probes: Callable[[dict, int], dict] | None = None
+    #: the box the moving particles must stay in; leaving it stops the run
+    domain: Domain | None = None
 
 
 @dataclass(frozen=True)
