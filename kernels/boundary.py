@@ -27,11 +27,11 @@ def adami_wall_kernel(kind: SmoothingKind, dim: int, T):
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
     def adami_walls(
+        offset: int,
         grid: wp.uint64,
         x: wp.array(dtype=V),
         h: wp.array(dtype=T),
         particle_kind: wp.array(dtype=wp.int32),
-        offset: int,
         params: Params,
         rho: wp.array(dtype=T),
         pressure: wp.array(dtype=T),

@@ -49,6 +49,7 @@ def density_kernel(kind: SmoothingKind, dim: int, T):
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
     def summation_density(
+        offset: int,
         grid: wp.uint64,
         x: wp.array(dtype=V),
         v: wp.array(dtype=V),
@@ -62,7 +63,7 @@ def density_kernel(kind: SmoothingKind, dim: int, T):
         h_reach: wp.array(dtype=T),
         iterations: wp.array(dtype=wp.int32),
     ):
-        i = wp.tid()
+        i = wp.tid() + offset
         xi = x[i]
         vi = v[i]
         mi = m[i]
@@ -129,6 +130,7 @@ def continuity_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool):
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
     def continuity(
+        offset: int,
         grid: wp.uint64,
         x: wp.array(dtype=V),
         v: wp.array(dtype=V),
@@ -139,7 +141,7 @@ def continuity_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool):
         params: Params,
         drho_dt: wp.array(dtype=T),
     ):
-        i = wp.tid()
+        i = wp.tid() + offset
         xi = x[i]
         vi = v[i]
         hi = h[i]

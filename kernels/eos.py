@@ -17,13 +17,14 @@ from .common import module_name
 def ideal_gas_kernel(T):
     @wp.kernel(module=module_name(T), enable_backward=False)
     def ideal_gas(
+        offset: int,
         rho: wp.array(dtype=T),
         u: wp.array(dtype=T),
         gamma: T,
         pressure: wp.array(dtype=T),
         sound_speed: wp.array(dtype=T),
     ):
-        i = wp.tid()
+        i = wp.tid() + offset
         ui = u[i]
         pressure[i] = (gamma - T(1.0)) * rho[i] * ui
         sound_speed[i] = wp.sqrt(gamma * (gamma - T(1.0)) * ui)
@@ -35,13 +36,14 @@ def ideal_gas_kernel(T):
 def tait_kernel(T):
     @wp.kernel(module=module_name(T), enable_backward=False)
     def tait(
+        offset: int,
         rho: wp.array(dtype=T),
         rho0: T,
         c0: T,
         pressure: wp.array(dtype=T),
         sound_speed: wp.array(dtype=T),
     ):
-        i = wp.tid()
+        i = wp.tid() + offset
         s = rho[i] / rho0
         s3 = s * s * s
         pressure[i] = c0 * c0 * rho0 / T(7.0) * (s3 * s3 * s - T(1.0))

@@ -60,6 +60,7 @@ def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, energy: bo
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
     def gas_forces(
+        offset: int,
         grid: wp.uint64,
         x: wp.array(dtype=V),
         v: wp.array(dtype=V),
@@ -77,7 +78,7 @@ def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, energy: bo
         du_dt: wp.array(dtype=T),
         v_signal: wp.array(dtype=T),
     ):
-        i = wp.tid()
+        i = wp.tid() + offset
         xi = x[i]
         vi = v[i]
         hi = h[i]
@@ -134,8 +135,8 @@ def body_force_kernel(T):
     V = vector_type(T)
 
     @wp.kernel(module=module_name(T), enable_backward=False)
-    def body_force(g: V, accel: wp.array(dtype=V)):
-        i = wp.tid()
+    def body_force(offset: int, g: V, accel: wp.array(dtype=V)):
+        i = wp.tid() + offset
         accel[i] = accel[i] + g
 
     return body_force

@@ -19,22 +19,22 @@ def integrate_kernels(T):
     mod = module_name(T)
 
     @wp.kernel(module=mod, enable_backward=False)
-    def drift(v: wp.array(dtype=V), dt: T, x: wp.array(dtype=V)):
-        i = wp.tid()
+    def drift(offset: int, v: wp.array(dtype=V), dt: T, x: wp.array(dtype=V)):
+        i = wp.tid() + offset
         x[i] = x[i] + v[i] * dt
 
     @wp.kernel(module=mod, enable_backward=False)
-    def predict(v: wp.array(dtype=V), a: wp.array(dtype=V), u: wp.array(dtype=T),
+    def predict(offset: int, v: wp.array(dtype=V), a: wp.array(dtype=V), u: wp.array(dtype=T),
                 du_dt: wp.array(dtype=T), dt: T,
                 v_pred: wp.array(dtype=V), u_pred: wp.array(dtype=T)):
-        i = wp.tid()
+        i = wp.tid() + offset
         v_pred[i] = v[i] + a[i] * dt
         u_pred[i] = u[i] + du_dt[i] * dt
 
     @wp.kernel(module=mod, enable_backward=False)
-    def kick(a: wp.array(dtype=V), du_dt: wp.array(dtype=T), dt: T,
+    def kick(offset: int, a: wp.array(dtype=V), du_dt: wp.array(dtype=T), dt: T,
              v: wp.array(dtype=V), u: wp.array(dtype=T)):
-        i = wp.tid()
+        i = wp.tid() + offset
         v[i] = v[i] + a[i] * dt
         u[i] = u[i] + du_dt[i] * dt
 

@@ -11,7 +11,6 @@ the front over about 2h and the peak alone lags R), the peak particle density (e
 
 from __future__ import annotations
 
-import math
 import sys
 from dataclasses import dataclass
 

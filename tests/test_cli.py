@@ -56,6 +56,7 @@ def test_run_with_overrides_writes_resolved_config(tmp_path, capsys):
     (["--set", "v_l=-50", "--set", "v_r=50"], "generate a vacuum"),
     (["--outputs", "0"], "--outputs 0"),
     (["--precision", "float16"], "invalid choice"),
+    (["--threads", "0"], "--threads 0: must be at least 1"),
     (["--set", "x0=2000", "--set", "x_min=1999.5", "--set", "x_max=2000.5"],
      "float32 resolves positions near |x| = 2001 only to 0.082 h_min (limit 0.002)"),
 ])

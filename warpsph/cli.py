@@ -41,6 +41,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--render", action="store_true",
                      help="render PNGs of every frame and a movie at the end")
     run.add_argument("--quiet", action="store_true", help="no progress lines")
+    run.add_argument("--threads", type=int, help="CPU threads (default: every available core)")
     run.add_argument("--restart", type=Path, metavar="SNAPSHOT",
                      help="continue from a snapshot of an earlier run with the same parameters")
     render = sub.add_parser("render", help="render a run's frames off-screen to PNG")
@@ -60,6 +61,7 @@ def _parser() -> argparse.ArgumentParser:
     study.add_argument("--repeat", type=int, default=1, help="runs per value; median stepping time")
     study.add_argument("--overwrite", action="store_true")
     study.add_argument("--quiet", action="store_true")
+    study.add_argument("--threads", type=int, help="CPU threads (default: every available core)")
     return p
 
 
@@ -117,6 +119,12 @@ def _prepare_out_dir(out: Path | None, scene_name: str, overwrite: bool) -> Path
     return out
 
 
+def _threads(threads: int | None) -> int | None:
+    if threads is not None and threads < 1:
+        raise ConfigError(f"--threads {threads}: must be at least 1")
+    return threads
+
+
 def cmd_run(args) -> int:
     scene, params = _scene_and_params(args.scene, args.sets)
     if args.outputs < 1:
@@ -127,7 +135,7 @@ def cmd_run(args) -> int:
     if args.restart is not None:
         _check_restart(args.restart, scene.name, len(setup.initial.m))
     options = RunOptions(device=args.device, precision=Precision(args.precision),
-                         outputs=args.outputs, quiet=args.quiet)
+                         outputs=args.outputs, quiet=args.quiet, threads=_threads(args.threads))
     import warp as wp
 
     wp.config.log_level = wp.LOG_WARNING  # no banner or module-load lines
@@ -227,7 +235,8 @@ def cmd_study(args) -> int:
     wp.config.log_level = wp.LOG_WARNING
     wp.init()
     out = _prepare_out_dir(args.out, f"study-{scene.name}", args.overwrite)
-    options = RunOptions(device=args.device, precision=Precision(args.precision), quiet=True)
+    options = RunOptions(device=args.device, precision=Precision(args.precision), quiet=True,
+                         threads=_threads(args.threads))
     say = (lambda *a: None) if args.quiet else print
     rows = run_study(plan, options, out, args.repeat, progress=say)
     summary = write_study(rows, name, out, scene, args.precision)

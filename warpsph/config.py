@@ -42,6 +42,7 @@ class RunOptions:
     precision: Precision = Precision.FLOAT32
     outputs: int = 20
     quiet: bool = False
+    threads: int | None = None  # CPU threads per launch; None: every core available
 
 
 def param(default: Any, doc: str, unit: str = "", *, gt: float | None = None,

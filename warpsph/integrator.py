@@ -23,7 +23,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import warp as wp
 
 from .kernels.integrate import integrate_kernels
 from .state import Model, State
@@ -103,19 +102,19 @@ class Leapfrog:
         return f"kick: v += dt a, {q} += dt {dq}"
 
     def drift(self, state: State, dt: float) -> None:
-        wp.launch(self._drift, dim=self.n, inputs=[state.v, self.model.scalar(dt)],
-                  outputs=[state.x], device=self.model.device)
+        self.model.launch(self._drift, self.n, [state.v, self.model.scalar(dt), state.x],
+                          split=False)
 
     def predict(self, state: State, dt: float) -> None:
         q, dq, q_pred = (getattr(state, name) for name in self.integrated)
-        wp.launch(self._predict, dim=self.n,
-                  inputs=[state.v, state.accel, q, dq, self.model.scalar(dt)],
-                  outputs=[state.v_pred, q_pred], device=self.model.device)
+        self.model.launch(self._predict, self.n,
+                          [state.v, state.accel, q, dq, self.model.scalar(dt), state.v_pred, q_pred],
+                          split=False)
 
     def kick(self, state: State, dt: float) -> None:
         q, dq, _ = (getattr(state, name) for name in self.integrated)
-        wp.launch(self._kick, dim=self.n, inputs=[state.accel, dq, self.model.scalar(dt)],
-                  outputs=[state.v, q], device=self.model.device)
+        self.model.launch(self._kick, self.n, [state.accel, dq, self.model.scalar(dt), state.v, q],
+                          split=False)
 
     def step(self, state: State, dt: float, derivatives) -> None:
         """Advance ``state`` by dt; ``derivatives()`` evaluates the forces at the half step."""

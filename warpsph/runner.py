@@ -19,6 +19,7 @@ from .io import write_json
 from .io.report import Diagnostics, DiagnosticsRow, write_rows
 from .io.snapshot import DATASETS, GROUPS, RESTART, read_snapshot, write_snapshot
 from .io.vtk import FrameWriter
+from .launch import available_cores
 from .scene import Scene, SceneSetup
 from .scheme import Scheme, build_scheme
 from .stages import SimulationError
@@ -107,8 +108,9 @@ class Simulation:
         self.scene, self.params, self.setup, self.options = scene, params, setup, options
         self.out_dir = Path(out_dir)
         ic = setup.initial
+        threads = available_cores() if options.threads is None else options.threads
         self.model = Model(dim=setup.physics.dim, n=len(ic.m), precision=options.precision,
-                           device=options.device, n_fluid=ic.n_fluid)
+                           device=options.device, n_fluid=ic.n_fluid, threads=threads)
         self.state = State.from_initial(self.model, ic)
         self.scheme: Scheme = build_scheme(setup.physics, self.model)
         self.frames = FrameWriter(self.out_dir)
@@ -326,6 +328,7 @@ class Simulation:
             "dimension": self.model.dim,
             "precision": self.options.precision.value,
             "device": self.model.device,
+            "threads": self.model.launch.threads,
             "steps": step,
             "t_final": t,
             "wall_time_s": time.perf_counter() - wall_start,

@@ -12,6 +12,7 @@ from .kernels.density import continuity_kernel, density_kernel, density_struct
 from .kernels.eos import ideal_gas_kernel, tait_kernel
 from .kernels.forces import body_force_kernel, gas_force_kernel, viscosity_struct
 from .kernels.smoothing import SUPPORT
+from .launch import PerWorker
 from .neighbours import NeighbourGrid
 from .state import Model, State
 
@@ -48,6 +49,9 @@ class AdaptiveSummationDensity:
         p.max_iterations = physics.h_max_iterations
         self.params = p
         self.physics = physics
+        n_extra = model.launch.threads - 1
+        self.reach_buffers = [wp.zeros(model.n, dtype=model.scalar, device=model.device)
+                              for _ in range(n_extra)]
 
     def describe(self) -> str:
         ph = self.physics
@@ -56,11 +60,18 @@ class AdaptiveSummationDensity:
                 "div v, curl v")
 
     def __call__(self, state: State) -> None:
-        state.h_reach.zero_()
-        wp.launch(self.kernel, dim=self.model.n,
-                  inputs=[self.grid.id, state.x, state.v_pred, state.m, self.params],
-                  outputs=[state.h, state.rho, state.omega, state.div_v, state.curl_v,
-                           state.h_reach, state.h_iterations], device=self.model.device)
+        # h_reach is the kernel's one scatter (a running maximum): one buffer per thread
+        reach = [state.h_reach, *self.reach_buffers]
+        for buffer in reach:
+            buffer.zero_()
+        self.model.launch(self.kernel, self.model.n,
+                          [self.grid.id, state.x, state.v_pred, state.m, self.params, state.h,
+                           state.rho, state.omega, state.div_v, state.curl_v, PerWorker(reach),
+                           state.h_iterations])
+        if self.model.launch.workers(self.model.n) > 1:
+            combined = state.h_reach.numpy()  # CPU only: a view that writes through
+            for buffer in self.reach_buffers:
+                np.maximum(combined, buffer.numpy(), out=combined)
         iterations = state.h_iterations.numpy()
         failed = np.flatnonzero(iterations < 0)
         if failed.size:
@@ -83,9 +94,9 @@ class IdealGasEOS:
         return f"ideal gas P = (gamma-1) rho u, c = sqrt(gamma (gamma-1) u), gamma = {self.gamma:g}"
 
     def __call__(self, state: State) -> None:
-        wp.launch(self.kernel, dim=self.model.n,
-                  inputs=[state.rho, state.u_pred, self.model.scalar(self.gamma)],
-                  outputs=[state.pressure, state.sound_speed], device=self.model.device)
+        self.model.launch(self.kernel, self.model.n,
+                          [state.rho, state.u_pred, self.model.scalar(self.gamma),
+                           state.pressure, state.sound_speed], split=False)
 
 
 class PairForces:
@@ -123,11 +134,10 @@ class PairForces:
         rho = getattr(state, self.density_field)
         reach = getattr(state, self.reach_field)
         # walls, stored after the fluid, get no acceleration: launch over the moving particles
-        wp.launch(self.kernel, dim=self.model.n_moving,
-                  inputs=[self.grid.id, state.x, state.v_pred, state.m, state.h, reach,
-                          rho, state.omega, state.pressure, state.sound_speed, state.div_v,
-                          state.curl_v, self.params],
-                  outputs=[state.accel, state.du_dt, state.v_signal], device=self.model.device)
+        self.model.launch(self.kernel, self.model.n_moving,
+                          [self.grid.id, state.x, state.v_pred, state.m, state.h, reach, rho,
+                           state.omega, state.pressure, state.sound_speed, state.div_v,
+                           state.curl_v, self.params, state.accel, state.du_dt, state.v_signal])
 
 
 def GasForces(model: Model, physics, grid: BuildNeighbourGrid) -> PairForces:
@@ -150,9 +160,9 @@ class TaitEOS:
 
     def __call__(self, state: State) -> None:
         T = self.model.scalar
-        wp.launch(self.kernel, dim=self.model.n_moving,
-                  inputs=[state.rho_pred, T(self.physics.rho0), T(self.physics.c0)],
-                  outputs=[state.pressure, state.sound_speed], device=self.model.device)
+        self.model.launch(self.kernel, self.model.n_moving,
+                          [state.rho_pred, T(self.physics.rho0), T(self.physics.c0),
+                           state.pressure, state.sound_speed], split=False)
 
 
 def water_params(model: Model, physics):
@@ -181,12 +191,10 @@ class AdamiWalls:
 
     def __call__(self, state: State) -> None:
         n_wall = self.model.n - self.model.n_moving
-        if n_wall:
-            wp.launch(self.kernel, dim=n_wall,
-                      inputs=[self.grid.id, state.x, state.h, state.kind, self.model.n_moving,
-                              self.params],
-                      outputs=[state.rho_pred, state.pressure, state.sound_speed],
-                      device=self.model.device)
+        self.model.launch(self.kernel, n_wall,
+                          [self.grid.id, state.x, state.h, state.kind, self.params,
+                           state.rho_pred, state.pressure, state.sound_speed],
+                          start=self.model.n_moving)
 
 
 class ContinuityDensity:
@@ -209,10 +217,9 @@ class ContinuityDensity:
         return "continuity equation D rho/Dt; fixed h"
 
     def __call__(self, state: State) -> None:
-        wp.launch(self.kernel, dim=self.model.n_moving,
-                  inputs=[self.grid.id, state.x, state.v_pred, state.m, state.h, state.rho_pred,
-                          state.kind, self.params],
-                  outputs=[state.drho_dt], device=self.model.device)
+        self.model.launch(self.kernel, self.model.n_moving,
+                          [self.grid.id, state.x, state.v_pred, state.m, state.h, state.rho_pred,
+                           state.kind, self.params, state.drho_dt])
 
 
 class Gravity:
@@ -228,6 +235,5 @@ class Gravity:
         return f"gravity a += g, g = {tuple(float(g) for g in self.gravity)}"
 
     def __call__(self, state: State) -> None:
-        wp.launch(self.kernel, dim=self.model.n_moving,
-                  inputs=[self.model.vector(*self.gravity)], outputs=[state.accel],
-                  device=self.model.device)
+        self.model.launch(self.kernel, self.model.n_moving,
+                          [self.model.vector(*self.gravity), state.accel], split=False)

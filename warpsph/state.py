@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -9,6 +10,9 @@ import warp as wp
 
 from .config import Precision
 from .kernels.common import scalar_type, vector_type
+from .launch import Launcher
+
+_launcher = functools.cache(Launcher)
 
 FLUID, BOUNDARY = 0, 1
 
@@ -22,6 +26,12 @@ class Model:
     precision: Precision
     device: str
     n_fluid: int | None = None  # fluid particles come first; None: all of them
+    threads: int = 1  # CPU threads each launch is split over (warpsph.launch)
+
+    @property
+    def launch(self) -> Launcher:
+        """Runs a kernel over a particle range on this model's device and threads."""
+        return _launcher(self.device, self.threads)
 
     @property
     def n_moving(self) -> int:

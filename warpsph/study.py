@@ -8,7 +8,6 @@ of a study are exactly the numbers of the scenes' reports. The stepping time is 
 from __future__ import annotations
 
 import csv
-import json
 import math
 import statistics
 from dataclasses import dataclass, replace

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-import warp as wp
 
 from warpsph.config import Precision, SmoothingKind
 from warpsph.integrator import Leapfrog, TimeStepControl

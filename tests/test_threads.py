@@ -1,0 +1,47 @@
+"""Launches split over CPU threads: every particle's result is independent of the split, so a
+run on 2 threads is bit-identical to the same run on 1 (issue 7)."""
+
+import numpy as np
+import pytest
+
+from warpsph.config import Precision, RunOptions, apply_overrides
+from warpsph.io.snapshot import read_snapshot
+from warpsph.launch import MIN_CHUNK, chunks
+from warpsph.runner import run_scene
+from warpsph.scene import load_scene
+
+
+def test_chunks_cover_the_range_once():
+    for start, stop, parts in ((0, 10, 3), (5, 6, 4), (100, 10_000, 7), (0, 8, 8)):
+        ranges = chunks(start, stop, parts)
+        covered = np.concatenate([np.arange(o, o + n) for o, n in ranges])
+        assert np.array_equal(covered, np.arange(start, stop))
+        sizes = [n for _, n in ranges]
+        assert max(sizes) - min(sizes) <= 1 and len(ranges) == min(parts, stop - start)
+
+
+def final_snapshot(tmp_path, scene_name, sets, threads, precision):
+    scene = load_scene(scene_name)
+    params = apply_overrides(scene.defaults(), sets)
+    out = tmp_path / f"{scene_name}-{threads}"
+    options = RunOptions(precision=precision, outputs=1, quiet=True, threads=threads)
+    result = run_scene(scene, params, options, out)
+    assert result.ok and result.report["threads"] == threads
+    return read_snapshot(out / "snapshots" / "snapshot_00001.h5")[1]
+
+
+@pytest.mark.parametrize("scene_name,sets,precision", [
+    # adaptive h (the per-thread h_reach buffers), energy equation: 2500 particles
+    ("sedov", ["dim=2", "n=50", "t_end=0.02"], Precision.FLOAT32),
+    # walls, continuity with diffusion, gravity: 5000 fluid + 1518 wall particles
+    ("dam-break", ["t_end=0.05"], Precision.FLOAT64),
+])
+def test_two_threads_are_bit_identical_to_one(tmp_path, scene_name, sets, precision):
+    one = final_snapshot(tmp_path, scene_name, sets, 1, precision)
+    two = final_snapshot(tmp_path, scene_name, sets, 2, precision)
+    for group in one:
+        if group.startswith("PartType"):
+            n = len(one[group]["ParticleIDs"])
+            assert n >= 2 * MIN_CHUNK or group != "PartType0"  # the fluid launch was split
+            for name, values in one[group].items():
+                assert np.array_equal(values, two[group][name]), (group, name)

@@ -1,0 +1,100 @@
+"""Kernel launches split over CPU threads.
+
+Warp runs a CPU launch as one serial loop on one thread, but releases the GIL while it runs, so
+contiguous chunks of the index range can run at the same time on Python threads. That is only
+safe for *gather* kernels: thread ``i`` writes the outputs of particle ``i`` alone (every kernel
+of warpsph is one; the one scatter, the density kernel's running maximum ``h_reach``, gets one
+buffer per thread, combined afterwards). Each particle's result then does not depend on the
+chunking, so a run is bit-identical on 1 and on 2 threads.
+
+Every kernel launched through :class:`Launcher` takes ``offset: int`` as its first argument and
+works on particle ``offset + wp.tid()``.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import warp as wp
+
+#: Below this many particles per chunk a launch is not split (thread hand-off costs ~20 us).
+MIN_CHUNK = 1024
+
+
+def available_cores() -> int:
+    """Cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def chunks(start: int, stop: int, parts: int) -> list[tuple[int, int]]:
+    """``parts`` contiguous (offset, count) ranges covering [start, stop), sizes within one."""
+    n = stop - start
+    parts = max(1, min(parts, n))
+    bounds = [start + (n * k) // parts for k in range(parts + 1)]
+    return [(a, b - a) for a, b in zip(bounds[:-1], bounds[1:])]
+
+
+class PerWorker:
+    """A launch argument that differs per worker thread: ``values[k]`` goes to every chunk
+    that worker k runs (scatter buffers, one per thread, combined after the launch)."""
+
+    def __init__(self, values):
+        self.values = list(values)
+
+
+@functools.cache
+def _pool(workers: int) -> ThreadPoolExecutor:
+    return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="warpsph-launch")
+
+
+class Launcher:
+    """Launches kernels over particle ranges on ``threads`` CPU threads (one on CUDA).
+
+    The range is cut into up to ``CHUNKS_PER_THREAD`` chunks per thread, which the threads take
+    in turn as they finish (work differs between particles: the smoothing-length iteration,
+    denser regions), so no thread waits for one that drew the expensive half.
+    """
+
+    CHUNKS_PER_THREAD = 4
+
+    def __init__(self, device: str, threads: int = 1):
+        if threads < 1:
+            raise ValueError(f"threads must be >= 1, not {threads}")
+        self.device = device
+        self.threads = threads if wp.get_device(device).is_cpu else 1
+
+    def workers(self, count: int) -> int:
+        """How many threads a launch over ``count`` particles runs on."""
+        return max(1, min(self.threads, count // MIN_CHUNK))
+
+    def __call__(self, kernel, count: int, args: list, start: int = 0, split: bool = True) -> None:
+        """Run ``kernel`` over particles [start, start + count) with ``args`` after the offset;
+        ``split=False`` for streaming kernels, which cost less than handing them to a thread."""
+        if count <= 0:
+            return
+        workers = self.workers(count) if split else 1
+        parts = 1 if workers == 1 else min(workers * self.CHUNKS_PER_THREAD, count // MIN_CHUNK)
+        ranges = chunks(start, start + count, parts)
+        taken = itertools.count()  # next() is atomic under the GIL
+
+        def work(worker: int) -> None:
+            worker_args = [a.values[worker] if isinstance(a, PerWorker) else a for a in args]
+            for k in iter(lambda: next(taken), None):
+                if k >= len(ranges):
+                    return
+                offset, size = ranges[k]
+                wp.launch(kernel, dim=size, inputs=[offset, *worker_args], device=self.device)
+
+        if workers == 1:
+            work(0)
+            return
+        futures = [_pool(self.threads - 1).submit(work, w) for w in range(1, workers)]
+        work(0)
+        for f in futures:
+            f.result()
