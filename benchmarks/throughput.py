@@ -12,6 +12,7 @@ Rates are pair interactions (r < support) per second on one thread; every figure
 
 
 import argparse
+import dataclasses
 import os
 import platform
 import re
@@ -23,9 +24,16 @@ from pathlib import Path
 import numpy as np
 import warp as wp
 
-from warpsph.config import Precision, SmoothingKind
+from warpsph.config import Precision, RunOptions, SmoothingKind
+from warpsph.launch import available_cores
+from warpsph.ordering import cell_order
+from warpsph.runner import Simulation
+from warpsph.scene import Scene, SceneSetup
 from warpsph.scheme import GasPhysics, build_scheme
 from warpsph.state import InitialConditions, Model, State
+
+BENCH_SCENE = Scene("benchmark", "the C yardstick's particles", parameters=type(None),
+                    setup=lambda params: None)
 
 HERE = Path(__file__).resolve().parent
 C_SOURCE_CANDIDATES = [HERE.parent / "shared" / "bench" / "sph_ref.c",
@@ -63,19 +71,30 @@ def best_of(fn, repeat: int) -> float:
     return min(times)
 
 
-def measure(n1: int, precision: Precision, repeat: int, steps: int) -> dict:
+def bench_setup(n1: int, shuffle: bool = False) -> SceneSetup:
+    """The C yardstick's particles (optionally in random memory order: a mixed flow)."""
     x = jittered_lattice(n1)
     n = len(x)
     dx = 1.0 / n1
     rng = np.random.default_rng(2)
     v = 0.01 * (rng.random((n, 3)) - 0.5)
+    if shuffle:
+        order = rng.permutation(n)
+        x, v = x[order], v[order]
     ic = InitialConditions(x=x, v=v, u=np.ones(n), m=np.full(n, 1.0 / n), h=np.full(n, 1.15 * dx))
-    physics = GasPhysics(dim=3, gamma=1.4, smoothing=SmoothingKind.CUBIC_SPLINE, eta=1.15, alpha=1.0,
-                         beta=2.0, balsara=False, cfl=0.3, force_factor=0.25, h_tolerance=1e-2,
-                         h_max_iterations=30)
-    model = Model(3, n, precision, "cpu")
-    state = State.from_initial(model, ic)
-    scheme = build_scheme(physics, model)
+    physics = GasPhysics(dim=3, gamma=1.4, smoothing=SmoothingKind.CUBIC_SPLINE, eta=1.15,
+                         alpha=1.0, beta=2.0, balsara=False, cfl=0.3, force_factor=0.25,
+                         h_tolerance=1e-2, h_max_iterations=30)
+    return SceneSetup(ic, physics, t_end=1.0)
+
+
+def measure(setup: SceneSetup, precision: Precision, repeat: int, threads: int = 1) -> dict:
+    """Best-of-``repeat`` times of the grid build, the density and force stages and a bare
+    DKD step (no guard, diagnostics or output), on ``threads`` threads."""
+    n = len(setup.initial.m)
+    model = Model(3, n, precision, "cpu", threads=threads)
+    state = State.from_initial(model, setup.initial)
+    scheme = build_scheme(setup.physics, model)
     grid, density, eos, forces = scheme.derivatives
     for stage in scheme.derivatives:  # compile and converge h once
         stage(state)
@@ -84,25 +103,38 @@ def measure(n1: int, precision: Precision, repeat: int, steps: int) -> dict:
     passes = float(state.h_iterations.numpy().mean())
     eos(state)
     force_s = best_of(lambda: forces(state), repeat)
-    # pair counts: i with j inside i's support (density), pairs inside max support (force)
     counts = count_pairs(state, model, grid)
-    # whole steps: drift, grid, density, EOS, forces, kick, drift, dt, finite-check and diagnostics
     integrator = scheme.integrator
     dt, _ = integrator.control(state)
-
-    def one_step():
-        integrator.step(state, dt, lambda: [s(state) for s in scheme.derivatives])
-        integrator.control(state)
-        for a in (state.x, state.v, state.u):
-            np.isfinite(a.numpy().sum())
-
-    step_s = best_of(one_step, steps)
+    step_s = best_of(lambda: integrator.step(state, dt, lambda: [s(state) for s in scheme.derivatives]),
+                     repeat)
     nbytes = sum(getattr(state, f).capacity for f in state.__dataclass_fields__)
-    return {"n": n, "build_ms": 1e3 * build_s, "density_ms": 1e3 * density_s, "passes": passes,
-            "density_rate": counts[0] * passes / density_s / 1e6, "force_ms": 1e3 * force_s,
-            "force_rate": counts[1] / force_s / 1e6, "neighbours": counts[0] / n,
-            "step_ms": 1e3 * step_s, "step_us_per_particle": 1e6 * step_s / n,
-            "bytes_per_particle": nbytes / n}
+    nbytes += sum(b.capacity for b in density.reach_buffers)
+    return {"n": n, "threads": threads, "build_ms": 1e3 * build_s, "density_ms": 1e3 * density_s,
+            "passes": passes, "density_rate": counts[0] * passes / density_s / 1e6,
+            "force_ms": 1e3 * force_s, "force_rate": counts[1] / force_s / 1e6,
+            "neighbours": counts[0] / n, "step_ms": 1e3 * step_s,
+            "step_us_per_particle": 1e6 * step_s / n, "bytes_per_particle": nbytes / n}
+
+
+def measure_run(n1: int, precision: Precision, threads: int, steps: int) -> dict:
+    """Seconds per step of a real run (Simulation.run: guard, diagnostics, reordering every
+    10 steps, one output at the end) against the density + force stages of the same state."""
+    setup = bench_setup(n1)
+    options = RunOptions(precision=precision, outputs=1, quiet=True, threads=threads)
+    with tempfile.TemporaryDirectory() as tmp:
+        probe = Simulation(BENCH_SCENE, None, setup, options, Path(tmp) / "probe")
+        probe.compile()
+        probe.derivatives()
+        dt, _ = probe.scheme.integrator.control(probe.state)
+        grid, density, eos, forces = probe.scheme.derivatives
+        density_s = best_of(lambda: density(probe.state), 3)
+        force_s = best_of(lambda: forces(probe.state), 3)
+        timed = dataclasses.replace(setup, t_end=steps * dt * 0.999)
+        report = Simulation(BENCH_SCENE, None, timed, options, Path(tmp) / "run").run().report
+    return {"n": len(setup.initial.m), "threads": threads, "steps": report["steps"],
+            "step_ms": 1e3 * report["seconds_per_step"], "density_ms": 1e3 * density_s,
+            "force_ms": 1e3 * force_s}
 
 
 _count_kernels = {}
@@ -145,54 +177,131 @@ def machine() -> str:
     return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, Warp {wp.config.version}"
 
 
+def table(header: list[str], rows: list[list]) -> list[str]:
+    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + [
+        "| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sizes", default="28,46,74,100", help="particles per side (N = n^3)")
-    parser.add_argument("--repeat", type=int, default=5)
-    parser.add_argument("--steps", type=int, default=3)
+    parser.add_argument("--sizes", default="22,46,74,100", help="particles per side (N = n^3)")
+    parser.add_argument("--small", default="10,16,22", help="sizes of the per-step overhead table")
+    parser.add_argument("--order-size", type=int, default=74, help="size of the particle-order table")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--run-steps", type=int, default=20)
     parser.add_argument("--out", type=Path, default=HERE / "RESULTS.md")
     args = parser.parse_args()
     wp.config.log_level = wp.LOG_WARNING
     wp.init()
     sizes = [int(s) for s in args.sizes.split(",")]
-    lines = [
-        "# Benchmarks", "",
-        f"Machine: {machine()}. One CPU thread (Warp runs a CPU launch on one thread).",
-        f"Command: `python benchmarks/throughput.py --sizes {args.sizes} --repeat {args.repeat}`"
-        f" ({time.strftime('%Y-%m-%d')}).", "",
-        "Problem of `shared/bench/sph_ref.c`: 3-D jittered lattice, cubic spline, h = 1.15 dx, "
-        "Monaghan viscosity. Rates in millions of pair interactions per second (best of "
-        f"{args.repeat}); ratio = warpsph / C on the same N in the same run. The step is a full DKD "
-        "step of the gas scheme (drift, grid build, density, EOS, forces, kick, drift) plus the time "
-        "step, the finite check and no output.", "",
-        "| N | precision | neighbours | grid ms | density ms | density Mpairs/s | / C | force ms | "
-        "force Mpairs/s | / C | step ms | step us/particle | step / (density + force) | bytes/particle |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    c_rows = []
+    threads = [1, 2] if available_cores() >= 2 else [1]
+    command = (f"python benchmarks/throughput.py --sizes {args.sizes} --small {args.small} "
+               f"--order-size {args.order_size} --repeat {args.repeat} --run-steps {args.run_steps}")
+    lines = ["# Benchmarks", "", f"Machine: {machine()}.", f"Command: `{command}` "
+             f"({time.strftime('%Y-%m-%d')}); about 15 minutes.", "",
+             "Problem of `shared/bench/sph_ref.c`: 3-D jittered lattice, cubic spline, h = 1.15 dx "
+             "(about 50 neighbours), Monaghan viscosity. Our density stage adapts h (one Newton "
+             "pass here) and also computes dW/dh, Omega, div v and curl v; our force stage has the "
+             "grad-h terms (two kernel gradients per pair), the energy equation and the signal "
+             "velocity. Rates: pair interactions (r < support) per second; every time is the best "
+             f"of {args.repeat}; ratios are taken in the same run. The machine is shared: "
+             "figures carry about +-20 %.", ""]
+
+    print("kernels against C, per core", flush=True)
+    rows, c_rows, by_key = [], [], {}
     for n1 in sizes:
         c = run_c(n1)
-        c_rows.append((n1, c))
-        for precision in (Precision.FLOAT32, Precision.FLOAT64):
-            r = measure(n1, precision, args.repeat, args.steps)
-            ratio_d = f"{r['density_rate'] / c['density_rate']:.2f}" if c else "-"
-            ratio_f = f"{r['force_rate'] / c['force_rate']:.2f}" if c else "-"
-            row = (f"| {r['n']} | {precision.value} | {r['neighbours']:.1f} | {r['build_ms']:.1f} | "
-                   f"{r['density_ms']:.1f} | {r['density_rate']:.1f} | {ratio_d} | {r['force_ms']:.1f} | "
-                   f"{r['force_rate']:.1f} | {ratio_f} | {r['step_ms']:.1f} | "
-                   f"{r['step_us_per_particle']:.2f} | "
-                   f"{r['step_ms'] / (r['density_ms'] + r['force_ms']):.2f} | {r['bytes_per_particle']:.0f} |")
-            lines.append(row)
-            print(row, flush=True)
-    lines += ["", "C yardstick (float32, the same run):", "",
-              "| N | neighbours | density ms | density Mpairs/s | force ms | force Mpairs/s |",
-              "|---|---|---|---|---|---|"]
-    for n1, c in c_rows:
         if c:
-            lines.append(f"| {n1 ** 3} | {c['neighbours']:.1f} | {c['density_ms']:.1f} | "
-                         f"{c['density_rate']:.1f} | {c['force_ms']:.1f} | {c['force_rate']:.1f} |")
-    lines += ["", "CUDA: no GPU was lent to the session that produced these figures; the kernels are "
-              "the same on CUDA (`--device cuda:0`) but have not been measured there.", ""]
+            c_rows.append([n1**3, f"{c['neighbours']:.1f}", f"{c['density_ms']:.1f}",
+                           f"{c['density_rate']:.1f}", f"{c['force_ms']:.1f}", f"{c['force_rate']:.1f}"])
+        for precision in (Precision.FLOAT32, Precision.FLOAT64):
+            for t in threads:
+                r = measure(bench_setup(n1), precision, args.repeat, threads=t)
+                by_key[(n1, precision, t)] = r
+                if t == 1:
+                    ratio_d = f"{r['density_rate'] / c['density_rate']:.2f}" if c else "-"
+                    ratio_f = f"{r['force_rate'] / c['force_rate']:.2f}" if c else "-"
+                    rows.append([r["n"], precision.value, f"{r['neighbours']:.1f}",
+                                 f"{r['density_ms']:.1f}", f"{r['density_rate']:.1f}", ratio_d,
+                                 f"{r['force_ms']:.1f}", f"{r['force_rate']:.1f}", ratio_f])
+                    print(rows[-1], flush=True)
+    lines += ["## Neighbour kernels per core, against the C loops (1 thread)", ""]
+    lines += table(["N", "precision", "neighbours", "density ms", "density Mpairs/s", "/ C",
+                    "force ms", "force Mpairs/s", "/ C"], rows)
+    lines += ["", "C yardstick (`gcc -O3 -march=native`, float32, cell list sorted by cell, the "
+              "same run):", ""]
+    lines += table(["N", "neighbours", "density ms", "density Mpairs/s", "force ms",
+                    "force Mpairs/s"], c_rows)
+
+    rows = []
+    for (n1, precision, t), r in by_key.items():
+        one = by_key[(n1, precision, 1)]
+        rows.append([r["n"], precision.value, t, f"{r['build_ms']:.1f}", f"{r['density_ms']:.1f}",
+                     f"{r['force_ms']:.1f}", f"{r['step_ms']:.1f}",
+                     f"{one['step_ms'] / r['step_ms']:.2f}", f"{r['step_us_per_particle']:.2f}",
+                     f"{r['step_ms'] / (r['density_ms'] + r['force_ms']):.2f}",
+                     f"{r['bytes_per_particle']:.0f}"])
+    lines += ["", "## Threads, linear cost, memory", "",
+              "Step: a bare DKD step (drift, grid build, density, EOS, forces, kick, drift). Speed-up: "
+              "the same step on 1 thread over this one. Results on 1 and 2 threads are "
+              "bit-identical (tests/test_threads.py).", ""]
+    lines += table(["N", "precision", "threads", "grid ms", "density ms", "force ms", "step ms",
+                    "speed-up", "us per particle-step", "step / (density + force)",
+                    "bytes/particle"], rows)
+
+    print("whole runs", flush=True)
+    rows = []
+    for precision in (Precision.FLOAT32,):
+        for t in threads:
+            r = measure_run(46, precision, t, args.run_steps)
+            rows.append([r["n"], precision.value, t, r["steps"], f"{r['step_ms']:.1f}",
+                         f"{r['density_ms'] + r['force_ms']:.1f}",
+                         f"{r['step_ms'] / (r['density_ms'] + r['force_ms']):.2f}"])
+            print(rows[-1], flush=True)
+    lines += ["", "## Whole step of a run", "",
+              "`Simulation.run` on the same particles: time-step control, the finite / h / domain "
+              "guard, diagnostics every step, sorting by cell every 10 steps, one output (VTK + "
+              "HDF5) at the end; against the density and force stages of the same state.", ""]
+    lines += table(["N", "precision", "threads", "steps", "ms per step", "density + force ms",
+                    "ratio"], rows)
+
+    print("small N", flush=True)
+    rows = []
+    for n1 in (int(s) for s in args.small.split(",")):
+        for t in threads:
+            r = measure(bench_setup(n1), Precision.FLOAT32, max(args.repeat, 10), threads=t)
+            overhead = r["step_ms"] - r["density_ms"] - r["force_ms"]
+            rows.append([r["n"], t, f"{r['step_ms']:.2f}", f"{r['density_ms']:.2f}",
+                         f"{r['force_ms']:.2f}", f"{overhead:.2f}",
+                         f"{r['step_us_per_particle']:.2f}"])
+            print(rows[-1], flush=True)
+    lines += ["", "## Small N: per-step overhead (float32)", "",
+              "Overhead = bare step - density - force: the grid build, four streaming launches "
+              "and the host-side cell-size computation.", ""]
+    lines += table(["N", "threads", "step ms", "density ms", "force ms", "overhead ms",
+                    "us per particle-step"], rows)
+
+    print("particle order", flush=True)
+    rows = []
+    for label, shuffle in (("random (a mixed flow)", True), ("lattice order", False)):
+        r = measure(bench_setup(args.order_size, shuffle), Precision.FLOAT32, args.repeat)
+        rows.append([r["n"], label, f"{r['density_ms']:.1f}", f"{r['force_ms']:.1f}"])
+        print(rows[-1], flush=True)
+    setup = bench_setup(args.order_size, shuffle=True)
+    ic = setup.initial
+    order = cell_order(ic.x, ic.h, np.arange(len(ic.m)), 2.0, [(0, len(ic.m))])
+    sorted_setup = dataclasses.replace(setup, initial=dataclasses.replace(ic, x=ic.x[order],
+                                                                          v=ic.v[order]))
+    r = measure(sorted_setup, Precision.FLOAT32, args.repeat)
+    rows.append([r["n"], "sorted by cell (warpsph.ordering)", f"{r['density_ms']:.1f}",
+                 f"{r['force_ms']:.1f}"])
+    print(rows[-1], flush=True)
+    lines += ["", "## Particle order in memory (float32, 1 thread)", "",
+              "Runs sort their particles by grid cell every 10 steps and at every output.", ""]
+    lines += table(["N", "memory order", "density ms", "force ms"], rows)
+
+    lines += ["", "CUDA: no GPU was lent to the session that produced these figures; the kernels "
+              "are the same on CUDA (`--device cuda:0`) but have not been measured there.", ""]
     args.out.write_text("\n".join(lines))
     print(f"-> {args.out}")
 

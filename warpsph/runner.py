@@ -20,6 +20,8 @@ from .io.report import Diagnostics, DiagnosticsRow, write_rows
 from .io.snapshot import DATASETS, GROUPS, RESTART, read_snapshot, write_snapshot
 from .io.vtk import FrameWriter
 from .launch import available_cores
+from .kernels.smoothing import SUPPORT
+from .ordering import cell_order
 from .scene import Scene, SceneSetup
 from .scheme import Scheme, build_scheme
 from .stages import SimulationError
@@ -165,10 +167,22 @@ class Simulation:
 
     # -- outputs ------------------------------------------------------------------------------
     def host(self) -> dict[str, np.ndarray]:
-        """Host arrays with ``rho`` holding every particle's density (walls included)."""
+        """Host arrays in particle-id order, ``rho`` holding every particle's density (walls
+        included)."""
         host = self.state.host()
         host["rho"] = host[self.scheme.output_density]
-        return host
+        by_id = np.argsort(host["id"])
+        return {name: values[by_id] for name, values in host.items()}
+
+    def reorder(self) -> None:
+        """Sort the particle arrays by grid cell (see :mod:`warpsph.ordering`): at the start,
+        at every output (where a restart begins) and every ``reorder_every`` steps."""
+        if not self.options.reorder_every:
+            return
+        s, n, n_moving = self.state, self.model.n, self.model.n_moving
+        order = cell_order(s.x.numpy(), s.h.numpy(), s.id.numpy(), SUPPORT[self.setup.physics.smoothing],
+                           [(0, n_moving), (n_moving, n)])
+        s.permute(order)
 
     def record(self, step: int, t: float, dt: float, limiter: str, output: bool) -> None:
         """Diagnostics row and probe values of the current state; stops a run whose total
@@ -267,6 +281,7 @@ class Simulation:
             compile_start = time.perf_counter()
             self.compile()
             compile_time = time.perf_counter() - compile_start
+            self.reorder()
             if self.resume is None:
                 integrator.predict(self.state, 0.0)  # zero-length drift
                 self.derivatives()
@@ -295,8 +310,10 @@ class Simulation:
                 step += 1
                 t = times[next_output] if limiter == "output" else t + dt
                 limiters[limiter] += 1
-                self.check_finite(step, t)
                 output = limiter == "output"
+                if output or (self.options.reorder_every and step % self.options.reorder_every == 0):
+                    self.reorder()
+                self.check_finite(step, t)
                 if output:
                     self.refresh()
                 self.record(step, t, dt, limiter, output)

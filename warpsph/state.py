@@ -133,6 +133,12 @@ class State:
             drho_dt=scalar(), rho_pred=scalar(ic.rho),
         )
 
+    def permute(self, order: np.ndarray) -> None:
+        """Reorder every particle array: new particle k is old particle ``order[k]``."""
+        for f in fields(self):
+            array = getattr(self, f.name)
+            array.assign(array.numpy()[order])
+
     def host(self) -> dict[str, np.ndarray]:
         """Host copies of every array (views on the CPU), by field name."""
         return {f.name: getattr(self, f.name).numpy() for f in fields(self)}

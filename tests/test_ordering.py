@@ -1,0 +1,49 @@
+"""Sorting the particles by grid cell (issue 7): a canonical order that changes no result
+beyond round-off."""
+
+import numpy as np
+
+from warpsph.config import Precision, RunOptions, apply_overrides
+from warpsph.io.snapshot import read_snapshot
+from warpsph.ordering import cell_order
+from warpsph.runner import run_scene
+from warpsph.scene import load_scene
+
+
+def test_cell_order_is_canonical_and_sorted_by_cell():
+    rng = np.random.default_rng(3)
+    x = rng.random((500, 3))
+    h = np.full(500, 0.05)
+    ids = np.arange(500)
+    order = cell_order(x, h, ids, 2.0, [(0, 400), (400, 500)])
+    assert sorted(order[:400]) == list(range(400)) and sorted(order[400:]) == list(range(400, 500))
+    # the same particles arriving in another order end in the same sequence of ids
+    shuffle = np.concatenate([rng.permutation(400), 400 + rng.permutation(100)])
+    again = cell_order(x[shuffle], h, ids[shuffle], 2.0, [(0, 400), (400, 500)])
+    assert np.array_equal(ids[shuffle][again], ids[order])
+    # cells (edge 0.1) are non-decreasing along each range, x fastest
+    cell = np.floor((x[order] - x.min(axis=0)) / 0.1).astype(int)
+    key = (cell[:, 2] * 10 + cell[:, 1]) * 10 + cell[:, 0]
+    assert np.all(np.diff(key[:400]) >= 0) and np.all(np.diff(key[400:]) >= 0)
+
+
+def run(tmp_path, reorder_every):
+    scene = load_scene("sedov")
+    params = apply_overrides(scene.defaults(), ["dim=2", "n=50", "t_end=0.02"])
+    out = tmp_path / f"r{reorder_every}"
+    options = RunOptions(precision=Precision.FLOAT64, outputs=2, quiet=True,
+                         reorder_every=reorder_every)
+    assert run_scene(scene, params, options, out).ok
+    return read_snapshot(out / "snapshots" / "snapshot_00002.h5")[1]["PartType0"]
+
+
+def test_sorting_changes_results_by_round_off_only(tmp_path):
+    """Sorting changes the order of the neighbour sums only: float64 results agree to 1e-9
+    (relative) after 100+ steps; snapshots are in id order either way."""
+    plain, sorted_ = run(tmp_path, 0), run(tmp_path, 3)
+    assert np.array_equal(plain["ParticleIDs"], sorted_["ParticleIDs"])
+    assert np.array_equal(plain["ParticleIDs"], np.arange(len(plain["ParticleIDs"])))
+    for name in ("Coordinates", "Velocities", "Density", "InternalEnergy"):
+        a, b = plain[name], sorted_[name]
+        scale = np.abs(a).max()
+        assert np.abs(a - b).max() <= 1e-9 * scale, name
