@@ -41,15 +41,16 @@ def adami_wall_kernel(kind: SmoothingKind, dim: int, T):
         xk = x[k]
         hk = h[k]
         radius = support * hk
+        radius2 = radius * radius
         sum_w = T(0.0)
         sum_p = T(0.0)
         sum_rho_r = V(T(0.0), T(0.0), T(0.0))
         for f in wp.hash_grid_query(grid, xk, radius):
             if particle_kind[f] == 0:
                 dx = xk - x[f]
-                r = wp.length(dx)
-                if r < radius:
-                    w = w_fn(r, hk)
+                r2 = wp.dot(dx, dx)
+                if r2 < radius2:
+                    w = w_fn(wp.sqrt(r2), hk)
                     sum_w += w
                     sum_p += pressure[f] * w
                     sum_rho_r += dx * (rho[f] * w)

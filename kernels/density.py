@@ -41,7 +41,7 @@ def density_kernel(kind: SmoothingKind, dim: int, T):
     ``iterations`` (passes used, or -1 where the iteration did not converge)."""
     V = vector_type(T)
     sm = smoothing(kind, dim, T)
-    w, dw_dr, dw_dh = sm.w, sm.dw_dr, sm.dw_dh
+    shape, dshape, norm = sm.f, sm.df, sm.norm
     support = T(sm.support)
     d = T(float(dim))
     inv_d = T(1.0 / dim)
@@ -74,24 +74,37 @@ def density_kernel(kind: SmoothingKind, dim: int, T):
         curl = V(T(0.0), T(0.0), T(0.0))
         used = int(-1)
         for it in range(params.max_iterations):
-            rho_i = T(0.0)
-            drho_dh = T(0.0)
+            # sums of m_j f(q), m_j (d f + q f'), m_j f'/r (v_ij . x_ij) and (v_ij x x_ij):
+            # the factors sigma/h^d and 1/h are applied once, after the loop
+            sum_f = T(0.0)
+            sum_dh = T(0.0)
             div = T(0.0)
             curl = V(T(0.0), T(0.0), T(0.0))
+            inv_h = T(1.0) / hi
             radius = support * hi
+            radius2 = radius * radius
             for j in wp.hash_grid_query(grid, xi, radius):
                 dx = xi - x[j]
-                r = wp.length(dx)
-                if r < radius:
+                r2 = wp.dot(dx, dx)
+                if r2 < radius2:  # no square root for the candidates outside the support
+                    r = wp.sqrt(r2)
+                    q = r * inv_h
+                    fq = shape(q)
+                    dfq = dshape(q)
                     mj = m[j]
-                    rho_i += mj * w(r, hi)
-                    drho_dh += mj * dw_dh(r, hi)
+                    sum_f += mj * fq
+                    sum_dh += mj * (d * fq + q * dfq)
                     wp.atomic_max(h_reach, j, hi)
                     if r > T(0.0):
-                        grad = dx * (dw_dr(r, hi) / r)
+                        g = mj * dfq / r
                         dv = vi - v[j]
-                        div -= mj * wp.dot(dv, grad)
-                        curl += mj * wp.cross(dv, grad)
+                        div -= g * wp.dot(dv, dx)
+                        curl += g * wp.cross(dv, dx)
+            w_norm = norm(inv_h)
+            rho_i = w_norm * sum_f
+            drho_dh = -w_norm * inv_h * sum_dh
+            div = div * (w_norm * inv_h)
+            curl = curl * (w_norm * inv_h)
             rho_h = mi * wp.pow(params.eta / hi, d)
             f = rho_i - rho_h
             fp = drho_dh + d * rho_h / hi
@@ -147,12 +160,14 @@ def continuity_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool):
         hi = h[i]
         rho_i = rho[i]
         radius = support * hi
+        radius2 = radius * radius
         rate = T(0.0)
         diff = T(0.0)
         for j in wp.hash_grid_query(grid, xi, radius):
             dx = xi - x[j]
-            r = wp.length(dx)
-            if r < radius and r > T(0.0):
+            r2 = wp.dot(dx, dx)
+            if r2 < radius2 and r2 > T(0.0):
+                r = wp.sqrt(r2)
                 grad = dx * (dw_dr(r, hi) / r)
                 rate += m[j] * wp.dot(vi - v[j], grad)
                 if wp.static(diffusion):

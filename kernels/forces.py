@@ -47,7 +47,7 @@ def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, energy: bo
     """Kernel: accelerations, du/dt (if ``energy``) and signal velocities (gather over j)."""
     V = vector_type(T)
     sm = smoothing(kind, dim, T)
-    dw_dr = sm.dw_dr
+    dshape, norm = sm.df, sm.norm
     support = T(sm.support)
     Params = viscosity_struct(T)
     zero = T(0.0)
@@ -92,35 +92,43 @@ def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, energy: bo
         du_pressure = zero
         du_viscous = zero
         vsig = ci + ci
-        for j in wp.hash_grid_query(grid, xi, support * h_reach[i]):
+        inv_hi = T(1.0) / hi
+        dw_norm_i = norm(inv_hi) * inv_hi  # dW/dr(h_i) = sigma / h_i^(d+1) f'(r / h_i)
+        reach = support * h_reach[i]
+        reach2 = reach * reach
+        for j in wp.hash_grid_query(grid, xi, reach):
             dx = xi - x[j]
-            r = wp.length(dx)
-            hj = h[j]
-            if r > zero and r < support * wp.max(hi, hj):
-                rho_j = rho[j]
-                cj = sound_speed[j]
-                a_j = pressure[j] / (omega[j] * rho_j * rho_j)
-                dwi = dw_dr(r, hi)
-                dwj = dw_dr(r, hj)
-                dw_mean = half * (dwi + dwj)
-                vr = wp.dot(vi - v[j], dx)
-                visc = zero
-                if vr < zero:
-                    h_ij = half * (hi + hj)
-                    mu = h_ij * vr / (r * r + params.epsilon * h_ij * h_ij)
-                    visc = (-params.alpha * half * (ci + cj) * mu + params.beta * mu * mu) / (
-                        half * (rho_i + rho_j))
-                    if wp.static(balsara):
-                        visc = visc * half * (f_i + balsara_factor(div_v[j], curl_v[j], cj, hj))
-                    vsig = wp.max(vsig, ci + cj - T(3.0) * vr / r)
-                else:
-                    vsig = wp.max(vsig, ci + cj)
-                mj = m[j]
-                s = a_i * dwi + a_j * dwj + visc * dw_mean
-                acc -= dx * (mj * s / r)
-                if wp.static(energy):
-                    du_pressure += mj * dwi * vr / r
-                    du_viscous += mj * visc * dw_mean * vr / r
+            r2 = wp.dot(dx, dx)
+            if r2 > zero and r2 < reach2:  # no loads or root for candidates beyond every support
+                hj = h[j]
+                r_max = support * wp.max(hi, hj)
+                if r2 < r_max * r_max:
+                    r = wp.sqrt(r2)
+                    inv_hj = T(1.0) / hj
+                    rho_j = rho[j]
+                    cj = sound_speed[j]
+                    a_j = pressure[j] / (omega[j] * rho_j * rho_j)
+                    dwi = dw_norm_i * dshape(r * inv_hi)
+                    dwj = norm(inv_hj) * inv_hj * dshape(r * inv_hj)
+                    dw_mean = half * (dwi + dwj)
+                    vr = wp.dot(vi - v[j], dx)
+                    visc = zero
+                    if vr < zero:
+                        h_ij = half * (hi + hj)
+                        mu = h_ij * vr / (r * r + params.epsilon * h_ij * h_ij)
+                        visc = (-params.alpha * half * (ci + cj) * mu + params.beta * mu * mu) / (
+                            half * (rho_i + rho_j))
+                        if wp.static(balsara):
+                            visc = visc * half * (f_i + balsara_factor(div_v[j], curl_v[j], cj, hj))
+                        vsig = wp.max(vsig, ci + cj - T(3.0) * vr / r)
+                    else:
+                        vsig = wp.max(vsig, ci + cj)
+                    mj = m[j]
+                    s = a_i * dwi + a_j * dwj + visc * dw_mean
+                    acc -= dx * (mj * s / r)
+                    if wp.static(energy):
+                        du_pressure += mj * dwi * vr / r
+                        du_viscous += mj * visc * dw_mean * vr / r
         accel[i] = acc
         if wp.static(energy):
             du_dt[i] = a_i * du_pressure + half * du_viscous

@@ -53,6 +53,11 @@ class Smoothing:
     w: object
     dw_dr: object
     dw_dh: object
+    #: ``f(q)`` and ``df(q)``, and ``norm(1/h)`` = sigma_d / h^d: for hot loops that hoist
+    #: 1/h out of the neighbour loop (W = norm f, dW/dr = norm/h df, dW/dh = -norm/h (d f + q df))
+    f: object
+    df: object
+    norm: object
 
 
 def _shape_functions(kind: SmoothingKind, dim: int, T, module: str):
@@ -126,15 +131,19 @@ def smoothing(kind: SmoothingKind, dim: int, T) -> Smoothing:
     d = T(float(dim))
 
     @wp.func(module=module)
-    def inv_h_d(h: T) -> T:
-        """sigma_d / h^d."""
-        inv = T(1.0) / h
+    def norm_of(inv: T) -> T:
+        """sigma_d / h^d from 1/h."""
         if wp.static(dim == 1):
             return norm * inv
         elif wp.static(dim == 2):
             return norm * inv * inv
         else:
             return norm * inv * inv * inv
+
+    @wp.func(module=module)
+    def inv_h_d(h: T) -> T:
+        """sigma_d / h^d."""
+        return norm_of(T(1.0) / h)
 
     @wp.func(module=module)
     def w(r: T, h: T) -> T:
@@ -149,7 +158,7 @@ def smoothing(kind: SmoothingKind, dim: int, T) -> Smoothing:
         q = r / h
         return -inv_h_d(h) / h * (d * f(q) + q * df(q))
 
-    return Smoothing(kind, dim, SUPPORT[kind], w, dw_dr, dw_dh)
+    return Smoothing(kind, dim, SUPPORT[kind], w, dw_dr, dw_dh, f, df, norm_of)
 
 
 def host_w(kind: SmoothingKind, dim: int, r: np.ndarray, h) -> np.ndarray:
