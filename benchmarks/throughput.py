@@ -1,13 +1,14 @@
-"""Throughput of the density and force kernels against the plain C loops of
-``shared/bench/sph_ref.c`` on the same problem, time per step against N, memory per particle.
+"""Throughput of the neighbour kernels against the plain C loops of ``shared/bench/sph_ref.c``
+on the same problem; 1 and 2 threads; the whole step of a run; small-N overhead; memory order.
 
 The problem is the C yardstick's: 3-D jittered lattice (jitter 0.2 sqrt(3) dx), cubic spline,
-h = 1.15 dx (about 51 neighbours), Monaghan viscosity. Our density kernel adapts h (eta = 1.15,
+h = 1.15 dx (about 50 neighbours), Monaghan viscosity. Our density kernel adapts h (eta = 1.15,
 one Newton pass here); the force kernel is the gas kernel with grad-h terms and energy equation.
-Rates are pair interactions (r < support) per second on one thread; every figure is the best of
-``--repeat`` launches (the C code reports its best of 5 the same way).
+Rates are pair interactions (r < support) per second; every figure is the best of ``--repeat``
+launches (the C code reports its best of 5 the same way). Writes ``benchmarks/RESULTS.md``.
 
-    python benchmarks/throughput.py [--sizes 28,46,74,100] [--repeat 5] [--out benchmarks/RESULTS.md]
+    python benchmarks/throughput.py [--sizes 22,46,74,100] [--small 10,16,22] [--order-size 74]
+                                    [--repeat 3] [--run-steps 20] [--out benchmarks/RESULTS.md]
 """
 
 
