@@ -119,8 +119,9 @@ def measure(setup: SceneSetup, precision: Precision, repeat: int, threads: int =
 
 
 def measure_run(n1: int, precision: Precision, threads: int, steps: int) -> dict:
-    """Seconds per step of a real run (Simulation.run: guard, diagnostics, reordering every
-    10 steps, one output at the end) against the density + force stages of the same state."""
+    """Seconds per step of a real run (Simulation.run: guard, diagnostics, sorting every 10
+    steps, one output at the end) against the time its density and force stages took in the
+    same steps (the free cube expands, so its neighbour loops get dearer as it runs)."""
     setup = bench_setup(n1)
     options = RunOptions(precision=precision, outputs=1, quiet=True, threads=threads)
     with tempfile.TemporaryDirectory() as tmp:
@@ -128,14 +129,33 @@ def measure_run(n1: int, precision: Precision, threads: int, steps: int) -> dict
         probe.compile()
         probe.derivatives()
         dt, _ = probe.scheme.integrator.control(probe.state)
-        grid, density, eos, forces = probe.scheme.derivatives
-        density_s = best_of(lambda: density(probe.state), 3)
-        force_s = best_of(lambda: forces(probe.state), 3)
-        timed = dataclasses.replace(setup, t_end=steps * dt * 0.999)
-        report = Simulation(BENCH_SCENE, None, timed, options, Path(tmp) / "run").run().report
+        sim = Simulation(BENCH_SCENE, None, dataclasses.replace(setup, t_end=steps * dt * 0.999),
+                         options, Path(tmp) / "run")
+        spent = {"density": [], "forces": []}
+        sim.scheme = dataclasses.replace(sim.scheme, derivatives=tuple(
+            Timed(stage, spent[stage.name]) if stage.name in spent else stage
+            for stage in sim.scheme.derivatives))
+        report = sim.run().report
+    # the first call of each is the set-up evaluation, outside the stepping time
+    loops_s = sum(spent["density"][1:]) + sum(spent["forces"][1:])
     return {"n": len(setup.initial.m), "threads": threads, "steps": report["steps"],
-            "step_ms": 1e3 * report["seconds_per_step"], "density_ms": 1e3 * density_s,
-            "force_ms": 1e3 * force_s}
+            "step_ms": 1e3 * report["seconds_per_step"],
+            "loops_ms": 1e3 * loops_s / report["steps"]}
+
+
+class Timed:
+    """A stage that appends the duration of each call to ``spent``."""
+
+    def __init__(self, stage, spent: list):
+        self.stage, self.spent = stage, spent
+
+    def __getattr__(self, name):
+        return getattr(self.stage, name)
+
+    def __call__(self, state) -> None:
+        t0 = time.perf_counter()
+        self.stage(state)
+        self.spent.append(time.perf_counter() - t0)
 
 
 _count_kernels = {}
@@ -256,15 +276,15 @@ def main() -> None:
         for t in threads:
             r = measure_run(46, precision, t, args.run_steps)
             rows.append([r["n"], precision.value, t, r["steps"], f"{r['step_ms']:.1f}",
-                         f"{r['density_ms'] + r['force_ms']:.1f}",
-                         f"{r['step_ms'] / (r['density_ms'] + r['force_ms']):.2f}"])
+                         f"{r['loops_ms']:.1f}", f"{r['step_ms'] / r['loops_ms']:.2f}"])
             print(rows[-1], flush=True)
     lines += ["", "## Whole step of a run", "",
               "`Simulation.run` on the same particles: time-step control, the finite / h / domain "
               "guard, diagnostics every step, sorting by cell every 10 steps, one output (VTK + "
-              "HDF5) at the end; against the density and force stages of the same state.", ""]
-    lines += table(["N", "precision", "threads", "steps", "ms per step", "density + force ms",
-                    "ratio"], rows)
+              "HDF5) at the end; against the time its density and force stages took in those "
+              "steps (including the refresh at the output).", ""]
+    lines += table(["N", "precision", "threads", "steps", "ms per step",
+                    "density + force ms per step", "ratio"], rows)
 
     print("small N", flush=True)
     rows = []

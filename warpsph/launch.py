@@ -61,7 +61,7 @@ class Launcher:
     denser regions), so no thread waits for one that drew the expensive half.
     """
 
-    CHUNKS_PER_THREAD = 4
+    CHUNKS_PER_THREAD = 16
 
     def __init__(self, device: str, threads: int = 1):
         if threads < 1:
