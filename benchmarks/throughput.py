@@ -27,7 +27,7 @@ import warp as wp
 
 from warpsph.config import Precision, RunOptions, SmoothingKind
 from warpsph.launch import available_cores
-from warpsph.ordering import cell_order
+from warpsph.neighbours import cell_order
 from warpsph.runner import Simulation
 from warpsph.scene import Scene, SceneSetup
 from warpsph.scheme import GasPhysics, build_scheme
@@ -314,8 +314,8 @@ def main() -> None:
     sorted_setup = dataclasses.replace(setup, initial=dataclasses.replace(ic, x=ic.x[order],
                                                                           v=ic.v[order]))
     r = measure(sorted_setup, Precision.FLOAT32, args.repeat)
-    rows.append([r["n"], "sorted by cell (warpsph.ordering)", f"{r['density_ms']:.1f}",
-                 f"{r['force_ms']:.1f}"])
+    rows.append([r["n"], "sorted by cell (warpsph.neighbours.cell_order)",
+                 f"{r['density_ms']:.1f}", f"{r['force_ms']:.1f}"])
     print(rows[-1], flush=True)
     lines += ["", "## Particle order in memory (float32, 1 thread)", "",
               "Runs sort their particles by grid cell every 10 steps and at every output.", ""]

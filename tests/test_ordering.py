@@ -5,7 +5,7 @@ import numpy as np
 
 from warpsph.config import Precision, RunOptions, apply_overrides
 from warpsph.io.snapshot import read_snapshot
-from warpsph.ordering import cell_order
+from warpsph.neighbours import cell_order
 from warpsph.runner import run_scene
 from warpsph.scene import load_scene
 

@@ -21,7 +21,7 @@ from .io.snapshot import DATASETS, GROUPS, RESTART, read_snapshot, write_snapsho
 from .io.vtk import FrameWriter
 from .launch import available_cores
 from .kernels.smoothing import SUPPORT
-from .ordering import cell_order
+from .neighbours import cell_order
 from .scene import Scene, SceneSetup
 from .scheme import Scheme, build_scheme
 from .stages import SimulationError
@@ -175,7 +175,7 @@ class Simulation:
         return {name: values[by_id] for name, values in host.items()}
 
     def reorder(self) -> None:
-        """Sort the particle arrays by grid cell (see :mod:`warpsph.ordering`): at the start,
+        """Sort the particle arrays by grid cell (see :func:`warpsph.neighbours.cell_order`): at the start,
         at every output (where a restart begins) and every ``reorder_every`` steps."""
         if not self.options.reorder_every:
             return
