@@ -16,7 +16,7 @@ from __future__ import annotations
 import functools
 import itertools
 import os
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 
 import warp as wp
 
@@ -95,6 +95,9 @@ class Launcher:
             work(0)
             return
         futures = [_pool(self.threads - 1).submit(work, w) for w in range(1, workers)]
-        work(0)
+        try:
+            work(0)
+        finally:  # even on Ctrl-C: the other threads finish every chunk before anything goes on
+            wait(futures)
         for f in futures:
             f.result()
