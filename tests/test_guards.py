@@ -121,10 +121,13 @@ def test_ctrl_c_writes_a_final_snapshot_and_an_interrupted_report(tmp_path):
     import sys
     import time
 
+    def default_sigint():  # a job started in the background of a script inherits SIGINT ignored
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "warpsph", "run", "dam-break", "--out", str(out),
                              "--set", "dx=0.04", "--outputs", "50", "--quiet"],
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
     deadline = time.time() + 120
     while not (out / "snapshots" / "snapshot_00002.h5").exists() and time.time() < deadline:
         time.sleep(0.2)
