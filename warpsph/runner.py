@@ -232,26 +232,33 @@ class Simulation:
         non_finite = [name for name, a in arrays.items() if not np.isfinite(a.sum())]
         if non_finite:
             problems = [("non-finite " + ", ".join(non_finite),
-                         ~np.all([np.isfinite(a).all(axis=1) for a in arrays.values()], axis=0))]
+                         lambda: ~np.all([np.isfinite(a).all(axis=1) for a in arrays.values()],
+                                         axis=0))]
         else:
-            extent = float(np.ptp(arrays["x"], axis=0).max())
-            problems = [("non-positive density", arrays["rho"][:, 0] <= 0),
-                        ("non-positive smoothing length", arrays["h"][:, 0] <= 0),
-                        ("smoothing-length blow-up (h above half the particles' extent)",
-                         arrays["h"][:, 0] > 0.5 * extent),
-                        ("negative internal energy", arrays["u"][:, 0] < 0)]
+            # one reduction per test; a mask only for a test that fails (to name the particles)
+            x, rho, h, u = arrays["x"], arrays["rho"][:, 0], arrays["h"][:, 0], arrays["u"][:, 0]
+            lower, upper = x.min(axis=0), x.max(axis=0)
+            h_min, h_max = float(h.min()), float(h.max())
+            half_extent = 0.5 * float((upper - lower).max())
+            problems = [
+                ("non-positive density", lambda: rho <= 0) if rho.min() <= 0 else None,
+                ("non-positive smoothing length", lambda: h <= 0) if h_min <= 0 else None,
+                ("smoothing-length blow-up (h above half the particles' extent)",
+                 lambda: h > half_extent) if h_max > half_extent else None,
+                ("negative internal energy", lambda: u < 0) if u.min() < 0 else None]
             if self.model.precision is Precision.FLOAT32:
-                resolution = float32_resolution(arrays["x"], arrays["h"])
+                resolution = float32_resolution(np.concatenate([lower, upper]), h_min)
                 self.resolution_max = max(self.resolution_max, resolution)
                 if resolution > FLOAT32_RESOLUTION_LIMIT:
                     raise SimulationError(f"at step {step} (t = {t:.6g}) "
-                                          + float32_resolution_message(arrays["x"], arrays["h"]))
+                                          + float32_resolution_message(x, h))
             domain = self.setup.domain
-            if domain is not None:
+            if domain is not None and domain.outside(np.stack([lower, upper])).any():
                 problems.append((f"particle outside the domain {domain.describe()}",
-                                 domain.outside(arrays["x"])))
-        for what, mask in problems:
-            if mask.any():
+                                 lambda: domain.outside(x)))
+        for problem in problems:
+            if problem is not None:
+                what, mask = problem[0], problem[1]()
                 ids = s.id.numpy()[:n][mask]
                 raise SimulationError(f"{what} at step {step} (t = {t:.6g}) in {ids.size} "
                                       f"particle(s), ids {ids[:10].tolist()}")
