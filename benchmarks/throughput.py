@@ -310,7 +310,7 @@ def main() -> None:
         print(rows[-1], flush=True)
     setup = bench_setup(args.order_size, shuffle=True)
     ic = setup.initial
-    order = cell_order(ic.x, ic.h, np.arange(len(ic.m)), 2.0, [(0, len(ic.m))])
+    order = cell_order(ic.x, np.arange(len(ic.m)), 2.0 * float(np.median(ic.h)), [(0, len(ic.m))])
     sorted_setup = dataclasses.replace(setup, initial=dataclasses.replace(ic, x=ic.x[order],
                                                                           v=ic.v[order]))
     r = measure(sorted_setup, Precision.FLOAT32, args.repeat)

@@ -131,8 +131,11 @@ def setup(p: ShockTubeParams) -> SceneSetup:
     lattice = lattice_density_factor(p.smoothing, eta)
     dx_l = (p.x0 - p.x_min) / p.n_left
     mass_l = p.rho_l * dx_l / lattice
-    dx_r = lattice * mass_l / p.rho_r if p.n_right is None else (p.x_max - p.x0) / p.n_right
-    mass_r = p.rho_r * dx_r / lattice
+    if p.n_right is None:
+        mass_r, dx_r = mass_l, lattice * mass_l / p.rho_r
+    else:
+        dx_r = (p.x_max - p.x0) / p.n_right
+        mass_r = p.rho_r * dx_r / lattice
     # Buffers: a disturbance from a free end travels inwards at most at c + |v| (vacuum
     # rarefaction head); 20 % and four kernel supports of margin.
     buffers = []

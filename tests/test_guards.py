@@ -55,6 +55,12 @@ def test_injected_fault_stops_the_run(tmp_path, field, value, message):
     assert (out / "diagnostics.csv").read_text().count("\n") >= 12
 
 
+def test_float32_reports_a_zero_smoothing_length_as_such(tmp_path):
+    """In float32 the resolution test comes after the others: h = 0 is named, not 'resolution'."""
+    result = run_with_injection(tmp_path / "run", "h", 7, 0.0, precision=Precision.FLOAT32)
+    assert "non-positive smoothing length at step 12" in result.status and "ids [7]" in result.status
+
+
 def test_float32_collapse_below_its_resolution_stops_the_run(tmp_path):
     """A float32 run whose smallest h falls under 500 float32 spacings of the coordinates
     stops instead of going on with rounded-off pair distances."""

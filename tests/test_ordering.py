@@ -13,13 +13,12 @@ from warpsph.scene import load_scene
 def test_cell_order_is_canonical_and_sorted_by_cell():
     rng = np.random.default_rng(3)
     x = rng.random((500, 3))
-    h = np.full(500, 0.05)
     ids = np.arange(500)
-    order = cell_order(x, h, ids, 2.0, [(0, 400), (400, 500)])
+    order = cell_order(x, ids, 0.1, [(0, 400), (400, 500)])
     assert sorted(order[:400]) == list(range(400)) and sorted(order[400:]) == list(range(400, 500))
     # the same particles arriving in another order end in the same sequence of ids
     shuffle = np.concatenate([rng.permutation(400), 400 + rng.permutation(100)])
-    again = cell_order(x[shuffle], h, ids[shuffle], 2.0, [(0, 400), (400, 500)])
+    again = cell_order(x[shuffle], ids[shuffle], 0.1, [(0, 400), (400, 500)])
     assert np.array_equal(ids[shuffle][again], ids[order])
     # cells (edge 0.1) are non-decreasing along each range, x fastest
     cell = np.floor((x[order] - x.min(axis=0)) / 0.1).astype(int)

@@ -13,6 +13,8 @@ CASES = [
     ("shock-tube", ["--set", "n_left=100", "--precision", "float64"]),
     ("dam-break", ["--set", "dx=0.04", "--set", "t_end=0.06"]),
     ("sedov", ["--set", "dim=2", "--set", "n=24", "--set", "t_end=0.01"]),
+    # adaptive h that changes a lot between outputs, sorted by cell in 2-D, two threads
+    ("noh", ["--set", "n=40", "--set", "t_end=0.15", "--precision", "float64", "--threads", "2"]),
 ]
 
 

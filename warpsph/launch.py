@@ -95,9 +95,18 @@ class Launcher:
             work(0)
             return
         futures = [_pool(self.threads - 1).submit(work, w) for w in range(1, workers)]
+        interrupt = None
         try:
             work(0)
-        finally:  # even on Ctrl-C: the other threads finish every chunk before anything goes on
-            wait(futures)
+        except KeyboardInterrupt as err:
+            interrupt = err
+        while True:  # even on Ctrl-C: the other threads finish every chunk before anything goes on
+            try:
+                wait(futures)
+                break
+            except KeyboardInterrupt as err:
+                interrupt = err
+        if interrupt is not None:
+            raise interrupt
         for f in futures:
             f.result()

@@ -12,9 +12,10 @@ i; when consecutive particles sit in the same cell their neighbours overlap and 
 Particles mix as a flow evolves (a dam break folds its front over), so the runner sorts all
 particle arrays by cell every few steps.
 
-The order is canonical: the key is the cell of the position (cell edge: kernel support times the
-median h, origin at the particles' lower corner) with ties broken by particle id, so it depends
-on the particles' values only, not on the order they arrived in. A restarted run, sorted the
+The order is canonical: the key is the cell of the position (a fixed edge for the whole run:
+kernel support times the median initial h; origin at the particles' lower corner) with ties
+broken by particle id, so it depends on positions and ids only, not on the order the particles
+arrived in nor on an h that a restart's refresh recomputes. A restarted run, sorted the
 same way after reading its snapshot, therefore continues with the very arrays of the run it
 resumes. Fluid and wall particles are sorted within their own ranges (fluid stays first).
 """
@@ -63,11 +64,11 @@ class NeighbourGrid:
         self._grid.build(x, self.scalar(self.cell))
 
 
-def cell_order(x: np.ndarray, h: np.ndarray, ids: np.ndarray, support: float,
+def cell_order(x: np.ndarray, ids: np.ndarray, cell: float,
                ranges: list[tuple[int, int]]) -> np.ndarray:
-    """The permutation that sorts each [start, stop) of ``ranges`` by (cell, id)."""
+    """The permutation that sorts each [start, stop) of ``ranges`` by (cell of edge ``cell``,
+    id)."""
     x = np.asarray(x, dtype=np.float64)
-    cell = support * float(np.median(h))
     index = np.floor((x - x.min(axis=0)) / cell).astype(np.int64)
     dims = index.max(axis=0) + 1
     key = (index[:, 2] * dims[1] + index[:, 1]) * dims[0] + index[:, 0]

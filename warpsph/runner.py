@@ -111,6 +111,8 @@ class Simulation:
         self.out_dir = Path(out_dir)
         ic = setup.initial
         threads = available_cores() if options.threads is None else options.threads
+        if threads < 1:
+            raise ConfigError(f"threads = {threads}: must be at least 1")
         self.model = Model(dim=setup.physics.dim, n=len(ic.m), precision=options.precision,
                            device=options.device, n_fluid=ic.n_fluid, threads=threads)
         self.state = State.from_initial(self.model, ic)
@@ -124,6 +126,8 @@ class Simulation:
         self.limiters: Counter[str] = Counter()
         self.resume: tuple[int, float, int] | None = None  # (step, t, next output) of a restart
         self.resolution_max = 0.0  # float32 runs: largest float32_resolution seen
+        #: cell edge of the memory order: fixed for the run, so that the order is canonical
+        self.sort_cell = SUPPORT[setup.physics.smoothing] * float(np.median(ic.h))
 
     def restore(self, snapshot: Path) -> None:
         """Continue from a snapshot of the same scene and parameters (see io.snapshot)."""
@@ -175,13 +179,12 @@ class Simulation:
         return {name: values[by_id] for name, values in host.items()}
 
     def reorder(self) -> None:
-        """Sort the particle arrays by grid cell (see :func:`warpsph.neighbours.cell_order`): at the start,
-        at every output (where a restart begins) and every ``reorder_every`` steps."""
+        """Sort the particle arrays by grid cell (:func:`warpsph.neighbours.cell_order`): at the
+        start, at every output (where a restart begins) and every ``reorder_every`` steps."""
         if not self.options.reorder_every:
             return
         s, n, n_moving = self.state, self.model.n, self.model.n_moving
-        order = cell_order(s.x.numpy(), s.h.numpy(), s.id.numpy(), SUPPORT[self.setup.physics.smoothing],
-                           [(0, n_moving), (n_moving, n)])
+        order = cell_order(s.x.numpy(), s.id.numpy(), self.sort_cell, [(0, n_moving), (n_moving, n)])
         s.permute(order)
 
     def record(self, step: int, t: float, dt: float, limiter: str, output: bool) -> None:
@@ -246,12 +249,6 @@ class Simulation:
                 ("smoothing-length blow-up (h above half the particles' extent)",
                  lambda: h > half_extent) if h_max > half_extent else None,
                 ("negative internal energy", lambda: u < 0) if u.min() < 0 else None]
-            if self.model.precision is Precision.FLOAT32:
-                resolution = float32_resolution(np.concatenate([lower, upper]), h_min)
-                self.resolution_max = max(self.resolution_max, resolution)
-                if resolution > FLOAT32_RESOLUTION_LIMIT:
-                    raise SimulationError(f"at step {step} (t = {t:.6g}) "
-                                          + float32_resolution_message(x, h))
             domain = self.setup.domain
             if domain is not None and domain.outside(np.stack([lower, upper])).any():
                 problems.append((f"particle outside the domain {domain.describe()}",
@@ -262,6 +259,12 @@ class Simulation:
                 ids = s.id.numpy()[:n][mask]
                 raise SimulationError(f"{what} at step {step} (t = {t:.6g}) in {ids.size} "
                                       f"particle(s), ids {ids[:10].tolist()}")
+        if self.model.precision is Precision.FLOAT32:  # h > 0 and finite here
+            resolution = float32_resolution(np.concatenate([lower, upper]), h_min)
+            self.resolution_max = max(self.resolution_max, resolution)
+            if resolution > FLOAT32_RESOLUTION_LIMIT:
+                raise SimulationError(f"at step {step} (t = {t:.6g}) "
+                                      + float32_resolution_message(x, h))
 
     def compile(self) -> None:
         """Load (compiling where not cached) every Warp module the scheme launches."""
@@ -318,9 +321,9 @@ class Simulation:
                 t = times[next_output] if limiter == "output" else t + dt
                 limiters[limiter] += 1
                 output = limiter == "output"
+                self.check_finite(step, t)
                 if output or (self.options.reorder_every and step % self.options.reorder_every == 0):
                     self.reorder()
-                self.check_finite(step, t)
                 if output:
                     self.refresh()
                 self.record(step, t, dt, limiter, output)

@@ -49,7 +49,8 @@ class SceneSetup:
     physics: GasPhysics | WeaklyCompressiblePhysics
     t_end: float
     reference: Reference | None = None
-    #: (host arrays, n_fluid) -> {name: value}, recorded every step, written at outputs
+    #: (host arrays, n_fluid) -> {name: value}, recorded every step, written at outputs; the
+    #: arrays are in memory order (sorted by cell), not id order: fluid first, then walls
     probes: Callable[[dict, int], dict] | None = None
     #: the box the moving particles must stay in; leaving it stops the run
     domain: Domain | None = None

@@ -49,7 +49,7 @@ class AdaptiveSummationDensity:
         p.max_iterations = physics.h_max_iterations
         self.params = p
         self.physics = physics
-        n_extra = model.launch.threads - 1
+        n_extra = model.launch.workers(model.n) - 1  # threads a launch over n really uses
         self.reach_buffers = [wp.zeros(model.n, dtype=model.scalar, device=model.device)
                               for _ in range(n_extra)]
 

@@ -134,10 +134,20 @@ class State:
         )
 
     def permute(self, order: np.ndarray) -> None:
-        """Reorder every particle array: new particle k is old particle ``order[k]``."""
-        for f in fields(self):
-            array = getattr(self, f.name)
-            array.assign(array.numpy()[order])
+        """Reorder every particle array: new particle k is old particle ``order[k]``. All or
+        nothing: a Ctrl-C during the copies is raised after the last one."""
+        permuted = [(getattr(self, f.name), getattr(self, f.name).numpy()[order])
+                    for f in fields(self)]
+        interrupt = None
+        for array, values in permuted:
+            while True:
+                try:
+                    array.assign(values)  # idempotent: repeating it after an interrupt is safe
+                    break
+                except KeyboardInterrupt as err:
+                    interrupt = err
+        if interrupt is not None:
+            raise interrupt
 
     def host(self) -> dict[str, np.ndarray]:
         """Host copies of every array (views on the CPU), by field name."""
