@@ -103,8 +103,9 @@ def setup(p: NohParams) -> SceneSetup:
     u = np.full(n, p.p0 / ((p.gamma - 1.0) * p.rho0))
     ic = InitialConditions(x=x, v=v, u=u, m=np.full(n, mass), h=np.full(n, p.resolved_eta() * dx))
     ref = NohReference(d, p.gamma, p.v0, p.rho0, dx)
-    # the flow is inward: a particle beyond the box (plus 4 dx) was flung out
-    domain = Domain.around([-0.5] * d, [0.5] * d, 4.0 * dx, d)
+    # the flow is inward: a particle beyond the box (plus the free edges' expansion) was flung out
+    margin = Domain.escape_margin(p.gamma, p.p0, p.rho0, p.t_end, dx)
+    domain = Domain.around([-0.5] * d, [0.5] * d, margin, d)
     return SceneSetup(ic, p.gas_physics(dim=d, gamma=p.gamma), p.t_end, ref, domain=domain)
 
 

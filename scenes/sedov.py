@@ -133,8 +133,9 @@ def setup(p: SedovParams) -> SceneSetup:
         raise ConfigError(f"sedov: the shock reaches r = {solution.shock_radius(p.t_end):.3f} by "
                           "t_end, beyond the box (0.45); lower t_end or energy")
     ref = SedovReference(solution, bin_width=0.5 * dx, r_max=0.5)
-    # the shock stays inside 0.45 and the cold ambient gas barely moves: 4 dx of margin
-    domain = Domain.around([-0.5] * d, [0.5] * d, 4.0 * dx, d)
+    # the shock stays inside 0.45; the box's free edges expand at most at the vacuum-front speed
+    margin = Domain.escape_margin(p.gamma, p0, p.rho0, p.t_end, dx)
+    domain = Domain.around([-0.5] * d, [0.5] * d, margin, d)
     return SceneSetup(ic, p.gas_physics(dim=d, gamma=p.gamma), p.t_end, ref, domain=domain)
 
 

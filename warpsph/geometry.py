@@ -26,6 +26,13 @@ class Domain:
         hi = [upper[k] + margin if k < dim else np.inf for k in range(3)]
         return Domain(tuple(lo), tuple(hi))
 
+    @staticmethod
+    def escape_margin(gamma: float, pressure: float, density: float, t_end: float, dx: float) -> float:
+        """How far a free edge of gas at rest can expand by ``t_end``: the vacuum-front speed
+        2 c / (gamma - 1) (Toro 2009, eq. 4.82) times t_end, plus 4 dx."""
+        c = np.sqrt(gamma * pressure / density)
+        return 2.0 * c / (gamma - 1.0) * t_end + 4.0 * dx
+
     def outside(self, x: np.ndarray) -> np.ndarray:
         """Mask of the rows of ``x`` (N, 3) outside the box."""
         return np.any((x < np.asarray(self.lower)) | (x > np.asarray(self.upper)), axis=1)
