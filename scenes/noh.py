@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from warpsph.config import ConfigError, param
-from warpsph.geometry import Domain, lattice, radial_profile
+from warpsph.geometry import free_gas_box, lattice, radial_profile
 from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
 from warpsph.state import InitialConditions
 
@@ -104,8 +104,7 @@ def setup(p: NohParams) -> SceneSetup:
     ic = InitialConditions(x=x, v=v, u=u, m=np.full(n, mass), h=np.full(n, p.resolved_eta() * dx))
     ref = NohReference(d, p.gamma, p.v0, p.rho0, dx)
     # the flow is inward: a particle beyond the box (plus the free edges' expansion) was flung out
-    margin = Domain.escape_margin(p.gamma, p.p0, p.rho0, p.t_end, dx)
-    domain = Domain.around([-0.5] * d, [0.5] * d, margin, d)
+    domain = free_gas_box(d, p.gamma, p.p0, p.rho0, p.t_end, dx)
     return SceneSetup(ic, p.gas_physics(dim=d, gamma=p.gamma), p.t_end, ref, domain=domain)
 
 

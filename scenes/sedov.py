@@ -18,7 +18,7 @@ import numpy as np
 
 from warpsph.config import ConfigError, param
 from warpsph.exact.sedov import SedovSolution
-from warpsph.geometry import Domain, radial_profile
+from warpsph.geometry import free_gas_box, radial_profile
 from warpsph.kernels.smoothing import host_w
 from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
 from warpsph.state import InitialConditions
@@ -134,8 +134,7 @@ def setup(p: SedovParams) -> SceneSetup:
                           "t_end, beyond the box (0.45); lower t_end or energy")
     ref = SedovReference(solution, bin_width=0.5 * dx, r_max=0.5)
     # the shock stays inside 0.45; the box's free edges expand at most at the vacuum-front speed
-    margin = Domain.escape_margin(p.gamma, p0, p.rho0, p.t_end, dx)
-    domain = Domain.around([-0.5] * d, [0.5] * d, margin, d)
+    domain = free_gas_box(d, p.gamma, p0, p.rho0, p.t_end, dx)
     return SceneSetup(ic, p.gas_physics(dim=d, gamma=p.gamma), p.t_end, ref, domain=domain)
 
 

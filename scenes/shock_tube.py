@@ -14,7 +14,7 @@ import numpy as np
 
 from warpsph.config import ConfigError, param
 from warpsph.exact.riemann import GasState, RiemannSolution
-from warpsph.geometry import Domain
+from warpsph.geometry import Domain, escape_distance
 from warpsph.kernels.smoothing import SUPPORT, lattice_density_factor
 from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
 from warpsph.state import InitialConditions
@@ -161,9 +161,9 @@ def setup(p: ShockTubeParams) -> SceneSetup:
     h = eta * mass / rho
     ic = InitialConditions(x=pos, v=vel, u=u, m=mass, h=h)
     ref = ShockTubeReference(solution, p.x_min, p.x_max, support)
-    # a free end expands into vacuum at most at |v| + 2 c / (gamma - 1) (Toro 2009, eq. 4.82)
-    reach = max(1.2 * (abs(v) + 2.0 * np.sqrt(p.gamma * pr / rho) / (p.gamma - 1.0)) * p.t_end
-                for rho, pr, v in ((p.rho_l, p.p_l, p.v_l), (p.rho_r, p.p_r, p.v_r)))
+    # how far a free end can expand into vacuum, with 20 % of margin
+    reach = 1.2 * max(escape_distance(p.gamma, p.p_l, p.rho_l, p.v_l, p.t_end),
+                      escape_distance(p.gamma, p.p_r, p.rho_r, p.v_r, p.t_end))
     domain = Domain.around([x[0]], [x[-1]], reach + 4.0 * support * float(h.max()), 1)
     return SceneSetup(ic, p.gas_physics(dim=1, gamma=p.gamma), p.t_end, ref, domain=domain)
 

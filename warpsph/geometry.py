@@ -26,13 +26,6 @@ class Domain:
         hi = [upper[k] + margin if k < dim else np.inf for k in range(3)]
         return Domain(tuple(lo), tuple(hi))
 
-    @staticmethod
-    def escape_margin(gamma: float, pressure: float, density: float, t_end: float, dx: float) -> float:
-        """How far a free edge of gas at rest can expand by ``t_end``: the vacuum-front speed
-        2 c / (gamma - 1) (Toro 2009, eq. 4.82) times t_end, plus 4 dx."""
-        c = np.sqrt(gamma * pressure / density)
-        return 2.0 * c / (gamma - 1.0) * t_end + 4.0 * dx
-
     def outside(self, x: np.ndarray) -> np.ndarray:
         """Mask of the rows of ``x`` (N, 3) outside the box."""
         return np.any((x < np.asarray(self.lower)) | (x > np.asarray(self.upper)), axis=1)
@@ -40,6 +33,21 @@ class Domain:
     def describe(self) -> str:
         return " x ".join(f"[{lo:g}, {hi:g}]" for lo, hi in zip(self.lower, self.upper)
                           if np.isfinite(lo) or np.isfinite(hi))
+
+
+def escape_distance(gamma: float, pressure: float, density: float, speed: float, t: float) -> float:
+    """How far a free edge of gas moving at ``speed`` can expand into vacuum in a time t: at most
+    at |v| + 2 c / (gamma - 1), the vacuum-front speed (Toro 2009, eq. 4.82)."""
+    c = np.sqrt(gamma * pressure / density)
+    return (abs(speed) + 2.0 * c / (gamma - 1.0)) * t
+
+
+def free_gas_box(dim: int, gamma: float, pressure: float, density: float, t_end: float,
+                 dx: float) -> Domain:
+    """The domain of gas filling the box [-0.5, 0.5]^dim with free edges at rest: the box grown
+    by the edges' expansion by t_end and 4 dx."""
+    margin = escape_distance(gamma, pressure, density, 0.0, t_end) + 4.0 * dx
+    return Domain.around([-0.5] * dim, [0.5] * dim, margin, dim)
 
 
 def lattice(lower, upper, dx: float, dim: int) -> np.ndarray:
