@@ -40,6 +40,18 @@ def chunks(start: int, stop: int, parts: int) -> list[tuple[int, int]]:
     return [(a, b - a) for a, b in zip(bounds[:-1], bounds[1:])]
 
 
+def until_done(step) -> KeyboardInterrupt | None:
+    """Call ``step`` (which must be safe to repeat) until it returns without a Ctrl-C; give back
+    the last interrupt, for the caller to raise once its work is whole."""
+    interrupt = None
+    while True:
+        try:
+            step()
+            return interrupt
+        except KeyboardInterrupt as err:
+            interrupt = err
+
+
 class PerWorker:
     """A launch argument that differs per worker thread: ``values[k]`` goes to every chunk
     that worker k runs (scatter buffers, one per thread, combined after the launch)."""
@@ -94,18 +106,10 @@ class Launcher:
         if workers == 1:
             work(0)
             return
-        futures = [_pool(self.threads - 1).submit(work, w) for w in range(1, workers)]
-        interrupt = None
-        try:
-            work(0)
-        except KeyboardInterrupt as err:
-            interrupt = err
-        while True:  # even on Ctrl-C: the other threads finish every chunk before anything goes on
-            try:
-                wait(futures)
-                break
-            except KeyboardInterrupt as err:
-                interrupt = err
+        # the chunks run on pool threads only: a Ctrl-C reaches the main thread, which waits
+        # until every chunk is done (none is dropped half-taken) and then raises it
+        futures = [_pool(self.threads).submit(work, w) for w in range(workers)]
+        interrupt = until_done(lambda: wait(futures))
         if interrupt is not None:
             raise interrupt
         for f in futures:

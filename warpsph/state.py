@@ -10,7 +10,7 @@ import warp as wp
 
 from .config import Precision
 from .kernels.common import scalar_type, vector_type
-from .launch import Launcher
+from .launch import Launcher, until_done
 
 _launcher = functools.cache(Launcher)
 
@@ -139,13 +139,8 @@ class State:
         permuted = [(getattr(self, f.name), getattr(self, f.name).numpy()[order])
                     for f in fields(self)]
         interrupt = None
-        for array, values in permuted:
-            while True:
-                try:
-                    array.assign(values)  # idempotent: repeating it after an interrupt is safe
-                    break
-                except KeyboardInterrupt as err:
-                    interrupt = err
+        for array, values in permuted:  # assign is safe to repeat
+            interrupt = until_done(lambda: array.assign(values)) or interrupt
         if interrupt is not None:
             raise interrupt
 
