@@ -119,12 +119,6 @@ def _prepare_out_dir(out: Path | None, scene_name: str, overwrite: bool) -> Path
     return out
 
 
-def _threads(threads: int | None) -> int | None:
-    if threads is not None and threads < 1:
-        raise ConfigError(f"--threads {threads}: must be at least 1")
-    return threads
-
-
 def cmd_run(args) -> int:
     scene, params = _scene_and_params(args.scene, args.sets)
     if args.outputs < 1:
@@ -135,7 +129,7 @@ def cmd_run(args) -> int:
     if args.restart is not None:
         _check_restart(args.restart, scene.name, len(setup.initial.m))
     options = RunOptions(device=args.device, precision=Precision(args.precision),
-                         outputs=args.outputs, quiet=args.quiet, threads=_threads(args.threads))
+                         outputs=args.outputs, quiet=args.quiet, threads=args.threads)
     import warp as wp
 
     wp.config.log_level = wp.LOG_WARNING  # no banner or module-load lines
@@ -144,8 +138,9 @@ def cmd_run(args) -> int:
         wp.get_device(args.device)
     except Exception:
         raise ConfigError(f"--device {args.device}: not available on this machine") from None
-    from .runner import check_precision, run_scene
+    from .runner import check_options, check_precision, run_scene
 
+    check_options(options)
     check_precision(setup, options)
     out = _prepare_out_dir(args.out, scene.name, args.overwrite)
 
@@ -223,6 +218,7 @@ def cmd_plot(args) -> int:
 
 
 def cmd_study(args) -> int:
+    from .runner import check_options
     from .study import format_table, parse_vary, plan_study, run_study, write_study
 
     scene, _ = _scene_and_params(args.scene, args.sets)
@@ -234,9 +230,10 @@ def cmd_study(args) -> int:
 
     wp.config.log_level = wp.LOG_WARNING
     wp.init()
-    out = _prepare_out_dir(args.out, f"study-{scene.name}", args.overwrite)
     options = RunOptions(device=args.device, precision=Precision(args.precision), quiet=True,
-                         threads=_threads(args.threads))
+                         threads=args.threads)
+    check_options(options)
+    out = _prepare_out_dir(args.out, f"study-{scene.name}", args.overwrite)
     say = (lambda *a: None) if args.quiet else print
     rows = run_study(plan, options, out, args.repeat, progress=say)
     summary = write_study(rows, name, out, scene, args.precision)

@@ -95,6 +95,12 @@ def float32_resolution_message(x: np.ndarray, h: np.ndarray) -> str:
             "--precision float64 or move the scene towards the origin")
 
 
+def check_options(options: RunOptions) -> None:
+    """Refuse, before anything is written, run options that cannot work."""
+    if options.threads is not None and options.threads < 1:
+        raise ConfigError(f"--threads {options.threads}: must be at least 1")
+
+
 def check_precision(setup: SceneSetup, options: RunOptions) -> None:
     """Refuse, before anything is written, a float32 run that cannot resolve its particles."""
     ic = setup.initial
@@ -111,8 +117,6 @@ class Simulation:
         self.out_dir = Path(out_dir)
         ic = setup.initial
         threads = available_cores() if options.threads is None else options.threads
-        if threads < 1:
-            raise ConfigError(f"threads = {threads}: must be at least 1")
         self.model = Model(dim=setup.physics.dim, n=len(ic.m), precision=options.precision,
                            device=options.device, n_fluid=ic.n_fluid, threads=threads)
         self.state = State.from_initial(self.model, ic)
@@ -395,6 +399,7 @@ def run_scene(scene: Scene, params, options: RunOptions, out_dir: Path,
     """Set up and run ``scene`` with ``params``, writing every output into ``out_dir``;
     with ``restart``, continue from that snapshot of an earlier run of the same parameters."""
     setup = scene.setup(params) if setup is None else setup
+    check_options(options)
     check_precision(setup, options)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
