@@ -3,11 +3,10 @@ beyond round-off."""
 
 import numpy as np
 
-from warpsph.config import Precision, RunOptions, apply_overrides
-from warpsph.io.snapshot import read_snapshot
+from warpsph.config import Precision
 from warpsph.neighbours import cell_order
-from warpsph.runner import run_scene
-from warpsph.scene import load_scene
+
+from .test_threads import final_snapshot
 
 
 def test_cell_order_is_canonical_and_sorted_by_cell():
@@ -27,13 +26,9 @@ def test_cell_order_is_canonical_and_sorted_by_cell():
 
 
 def run(tmp_path, reorder_every):
-    scene = load_scene("sedov")
-    params = apply_overrides(scene.defaults(), ["dim=2", "n=50", "t_end=0.02"])
-    out = tmp_path / f"r{reorder_every}"
-    options = RunOptions(precision=Precision.FLOAT64, outputs=2, quiet=True,
-                         reorder_every=reorder_every)
-    assert run_scene(scene, params, options, out).ok
-    return read_snapshot(out / "snapshots" / "snapshot_00002.h5")[1]["PartType0"]
+    _, groups = final_snapshot(tmp_path / f"r{reorder_every}", "sedov", ["dim=2", "n=50", "t_end=0.02"],
+                               precision=Precision.FLOAT64, outputs=2, reorder_every=reorder_every)
+    return groups["PartType0"]
 
 
 def test_sorting_changes_results_by_round_off_only(tmp_path):

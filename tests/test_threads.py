@@ -20,14 +20,13 @@ def test_chunks_cover_the_range_once():
         assert max(sizes) - min(sizes) <= 1 and len(ranges) == min(parts, stop - start)
 
 
-def final_snapshot(tmp_path, scene_name, sets, threads, precision):
+def final_snapshot(out, scene_name, sets, **options):
+    """Run a scene into ``out`` with these run options: its report and its last snapshot."""
     scene = load_scene(scene_name)
-    params = apply_overrides(scene.defaults(), sets)
-    out = tmp_path / f"{scene_name}-{threads}"
-    options = RunOptions(precision=precision, outputs=1, quiet=True, threads=threads)
-    result = run_scene(scene, params, options, out)
-    assert result.ok and result.report["threads"] == threads
-    return read_snapshot(out / "snapshots" / "snapshot_00001.h5")[1]
+    options = RunOptions(quiet=True, **options)
+    result = run_scene(scene, apply_overrides(scene.defaults(), sets), options, out)
+    assert result.ok, result.status
+    return result.report, read_snapshot(out / "snapshots" / f"snapshot_{options.outputs:05d}.h5")[1]
 
 
 @pytest.mark.parametrize("scene_name,sets,precision", [
@@ -37,8 +36,10 @@ def final_snapshot(tmp_path, scene_name, sets, threads, precision):
     ("dam-break", ["t_end=0.05"], Precision.FLOAT64),
 ])
 def test_two_threads_are_bit_identical_to_one(tmp_path, scene_name, sets, precision):
-    one = final_snapshot(tmp_path, scene_name, sets, 1, precision)
-    two = final_snapshot(tmp_path, scene_name, sets, 2, precision)
+    runs = [final_snapshot(tmp_path / f"threads-{k}", scene_name, sets, precision=precision,
+                           outputs=1, threads=k) for k in (1, 2)]
+    assert [report["threads"] for report, _ in runs] == [1, 2]
+    (_, one), (_, two) = runs
     for group in one:
         if group.startswith("PartType"):
             n = len(one[group]["ParticleIDs"])
