@@ -111,6 +111,7 @@ def measure(setup: SceneSetup, precision: Precision, repeat: int, threads: int =
                      repeat)
     nbytes = sum(getattr(state, f).capacity for f in state.__dataclass_fields__)
     nbytes += sum(b.capacity for b in density.reach_buffers)
+    nbytes += grid.grid.nbytes(n)
     return {"n": n, "threads": threads, "build_ms": 1e3 * build_s, "density_ms": 1e3 * density_s,
             "passes": passes, "density_rate": counts[0] * passes / density_s / 1e6,
             "force_ms": 1e3 * force_s, "force_rate": counts[1] / force_s / 1e6,

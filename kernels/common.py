@@ -19,6 +19,11 @@ def vector_type(scalar):
     return wp.types.vector(3, scalar)
 
 
+def matrix_type(scalar):
+    """The 3x3 matrix type over a Warp scalar type (mat33f or mat33d)."""
+    return wp.types.matrix((3, 3), scalar)
+
+
 def precision_of(scalar) -> Precision:
     return next(p for p, s in SCALARS.items() if s is scalar)
 

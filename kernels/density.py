@@ -4,8 +4,12 @@ Springel & Hernquist (2002), eqs. 5-6, and Price (2012), sec. 3.1: h_i solves
     rho_i(h_i) = sum_j m_j W(|x_i - x_j|, h_i) = m_i (eta / h_i)^d
 by Newton-Raphson on f(h) = rho(h) - m (eta/h)^d, f'(h) = drho/dh + d m (eta/h)^d / h, with a
 bounded step and a fixed-point fallback where f' <= 0. The pass that meets the tolerance gives
-rho, the grad-h factor Omega_i = 1 + h_i / (d rho_i) sum_j m_j dW_ij/dh (Price 2012, eq. 31),
-div v and |curl v| (Monaghan 1992, eq. 4.5; used by the Balsara switch) at the final h.
+rho, the grad-h factor Omega_i = 1 + h_i / (d rho_i) sum_j m_j dW_ij/dh (Price 2012, eq. 31)
+and, at the final h, the velocity gradient
+    (dv^a/dx^b)_i = -1 / (Omega_i rho_i) sum_j m_j v_ij^a d_b W_ij(h_i)
+(Price 2012, eq. 79 with the grad-h factor), with div v its trace and |curl v| the length of its
+antisymmetric part (Monaghan 1992, eq. 4.5; the Balsara switch); the matrix itself feeds the
+reconstructed viscosity of the force kernel.
 
 The hash-grid query returns i itself: the self term m_i W(0, h_i) is part of rho_i, and it has
 no gradient (r = 0 is skipped in the velocity derivatives).
@@ -20,7 +24,7 @@ import functools
 import warp as wp
 
 from ..config import SmoothingKind
-from .common import module_name, vector_type, water_struct
+from .common import matrix_type, module_name, vector_type, water_struct
 from .smoothing import smoothing
 
 
@@ -37,9 +41,10 @@ def density_struct(T):
 
 @functools.cache
 def density_kernel(kind: SmoothingKind, dim: int, T):
-    """Kernel: adaptive-h summation density. Writes h, rho, omega, div_v, curl_v, h_reach and
-    ``iterations`` (passes used, or -1 where the iteration did not converge)."""
+    """Kernel: adaptive-h summation density. Writes h, rho, omega, div_v, curl_v, grad_v,
+    h_reach and ``iterations`` (passes used, or -1 where the iteration did not converge)."""
     V = vector_type(T)
+    M = matrix_type(T)
     sm = smoothing(kind, dim, T)
     shape, dshape, norm = sm.f, sm.df, sm.norm
     support = T(sm.support)
@@ -60,6 +65,7 @@ def density_kernel(kind: SmoothingKind, dim: int, T):
         omega: wp.array(dtype=T),
         div_v: wp.array(dtype=T),
         curl_v: wp.array(dtype=T),
+        grad_v: wp.array(dtype=M),
         h_reach: wp.array(dtype=T),
         iterations: wp.array(dtype=wp.int32),
     ):
@@ -70,16 +76,14 @@ def density_kernel(kind: SmoothingKind, dim: int, T):
         hi = h[i]
         rho_i = T(0.0)
         drho_dh = T(0.0)
-        div = T(0.0)
-        curl = V(T(0.0), T(0.0), T(0.0))
+        grad = M()
         used = int(-1)
         for it in range(params.max_iterations):
-            # sums of m_j f(q), m_j (d f + q f'), m_j f'/r (v_ij . x_ij) and (v_ij x x_ij):
-            # the factors sigma/h^d and 1/h are applied once, after the loop
+            # sums of m_j f(q), m_j (d f + q f') and -m_j f'/r v_ij x_ij^T: the factors
+            # sigma/h^d and 1/h are applied once, after the loop
             sum_f = T(0.0)
             sum_dh = T(0.0)
-            div = T(0.0)
-            curl = V(T(0.0), T(0.0), T(0.0))
+            grad = M()
             inv_h = T(1.0) / hi
             radius = support * hi
             radius2 = radius * radius
@@ -96,15 +100,11 @@ def density_kernel(kind: SmoothingKind, dim: int, T):
                     sum_dh += mj * (d * fq + q * dfq)
                     wp.atomic_max(h_reach, j, hi)
                     if r > T(0.0):
-                        g = mj * dfq / r
-                        dv = vi - v[j]
-                        div -= g * wp.dot(dv, dx)
-                        curl += g * wp.cross(dv, dx)
+                        grad -= (mj * dfq / r) * wp.outer(vi - v[j], dx)
             w_norm = norm(inv_h)
             rho_i = w_norm * sum_f
             drho_dh = -w_norm * inv_h * sum_dh
-            div = div * (w_norm * inv_h)
-            curl = curl * (w_norm * inv_h)
+            grad = grad * (w_norm * inv_h)
             rho_h = mi * wp.pow(params.eta / hi, d)
             f = rho_i - rho_h
             fp = drho_dh + d * rho_h / hi
@@ -120,8 +120,11 @@ def density_kernel(kind: SmoothingKind, dim: int, T):
         h[i] = hi
         rho[i] = rho_i
         omega[i] = om
-        div_v[i] = div / (om * rho_i)
-        curl_v[i] = wp.length(curl) / (om * rho_i)
+        grad = grad / (om * rho_i)
+        grad_v[i] = grad
+        div_v[i] = wp.trace(grad)
+        curl_v[i] = wp.length(V(grad[2, 1] - grad[1, 2], grad[0, 2] - grad[2, 0],
+                                grad[1, 0] - grad[0, 1]))
         iterations[i] = used
 
     return summation_density

@@ -11,6 +11,23 @@ with Wbar_ij = (W(h_i) + W(h_j)) / 2 and the viscosity of Monaghan (1992), eq. 4
 optionally multiplied by the Balsara (1995) switch (F_i + F_j)/2,
 F_i = |div v_i| / (|div v_i| + |curl v_i| + 1e-4 c_i / h_i).
 
+Optionally (``reconstruct``) mu_ij is taken from the velocities reconstructed linearly to the
+pair's midpoint with the velocity gradients G of the density pass (Frontiere, Raskin & Owen
+2017, eqs. 34-38; Rosswog 2020, eqs. 22-27):
+    v_ij -> v_ij - Phi_ij (G_i + G_j) x_ij / 2,
+    Phi_ij = 4 a b / (a + b)^2 if a b > 0 else 0, a = x_ij . G_i x_ij, b = x_ij . G_j x_ij
+(the van Leer limiter of the two slopes along x_ij), times exp(-((eta_ij - eta_c) / 0.2)^2)
+for pairs closer than eta_c = dx / h (eta_ij = r / max(h_i, h_j)). A linear velocity field,
+such as the smooth converging inflow of the Noh problem, then feels no viscosity; a shock or
+interpenetrating particles (slopes of opposite sign, or pairs too close) feel the full one.
+The energy equation keeps the true v_ij, so the viscous work still balances the kinetic energy.
+
+Optionally (``conduction``) an artificial conductivity (Price 2008, eq. 28) with the velocity
+signal speed |v_ij . x_ij| / r of Wadsley, Veeravalli & Couchman (2008) / Price et al. (2018),
+eq. 43, spreads the entropy excess that a converging shock deposits ("wall heating"):
+    du_i/dt += alpha_u sum_j m_j |v_ij . x_ij| / r (u_i - u_j) / rho_ij dWbar_ij/dr,
+antisymmetric in (i, j), so the total energy is conserved.
+
 The scalar factor of each pair is built from symmetric sums only, so thread j computes the
 same value for (j, i) as thread i for (i, j), bit for bit; with equal masses the pair forces are
 exactly opposite and total momentum is conserved to round-off.
@@ -27,7 +44,7 @@ import functools
 import warp as wp
 
 from ..config import SmoothingKind
-from .common import module_name, vector_type
+from .common import matrix_type, module_name, vector_type
 from .smoothing import smoothing
 
 
@@ -38,14 +55,18 @@ def viscosity_struct(T):
         alpha: T
         beta: T
         epsilon: T  # softening of mu_ij, 0.01
+        eta_crit: T  # reconstruction: pairs closer than eta_crit max(h_i, h_j) get less of it
+        alpha_u: T  # artificial conductivity
 
     return ViscosityParams
 
 
 @functools.cache
-def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, energy: bool = True):
+def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, energy: bool = True,
+                     reconstruct: bool = False, conduction: bool = False):
     """Kernel: accelerations, du/dt (if ``energy``) and signal velocities (gather over j)."""
     V = vector_type(T)
+    M = matrix_type(T)
     sm = smoothing(kind, dim, T)
     dshape, norm = sm.df, sm.norm
     support = T(sm.support)
@@ -71,8 +92,10 @@ def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, energy: bo
         omega: wp.array(dtype=T),
         pressure: wp.array(dtype=T),
         sound_speed: wp.array(dtype=T),
+        u: wp.array(dtype=T),
         div_v: wp.array(dtype=T),
         curl_v: wp.array(dtype=T),
+        grad_v: wp.array(dtype=M),
         params: Params,
         accel: wp.array(dtype=V),
         du_dt: wp.array(dtype=T),
@@ -91,11 +114,18 @@ def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, energy: bo
         acc = V(zero, zero, zero)
         du_pressure = zero
         du_viscous = zero
+        du_conduction = zero
+        u_i = zero
+        if wp.static(conduction):
+            u_i = u[i]
         vsig = ci + ci
         inv_hi = T(1.0) / hi
         dw_norm_i = norm(inv_hi) * inv_hi  # dW/dr(h_i) = sigma / h_i^(d+1) f'(r / h_i)
         reach = support * h_reach[i]
         reach2 = reach * reach
+        grad_i = M()
+        if wp.static(reconstruct):
+            grad_i = grad_v[i]
         for j in wp.hash_grid_query(grid, xi, reach):
             dx = xi - x[j]
             r2 = wp.dot(dx, dx)
@@ -111,15 +141,31 @@ def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, energy: bo
                     dwi = dw_norm_i * dshape(r * inv_hi)
                     dwj = norm(inv_hj) * inv_hj * dshape(r * inv_hj)
                     dw_mean = half * (dwi + dwj)
-                    vr = wp.dot(vi - v[j], dx)
+                    dv = vi - v[j]
+                    vr = wp.dot(dv, dx)
+                    vr_visc = vr  # v_ij . x_ij, or its reconstructed value at the midpoint
+                    if wp.static(reconstruct):
+                        slope_i = grad_i * dx
+                        slope_j = grad_v[j] * dx
+                        a = wp.dot(slope_i, dx)
+                        b = wp.dot(slope_j, dx)
+                        phi = zero
+                        if a * b > zero:
+                            phi = T(4.0) * a * b / ((a + b) * (a + b))
+                        eta_ij = r / wp.max(hi, hj)
+                        if eta_ij < params.eta_crit:
+                            e = (eta_ij - params.eta_crit) / T(0.2)
+                            phi = phi * wp.exp(-e * e)
+                        vr_visc = wp.dot(dv - (half * phi) * (slope_i + slope_j), dx)
                     visc = zero
-                    if vr < zero:
+                    if vr_visc < zero:
                         h_ij = half * (hi + hj)
-                        mu = h_ij * vr / (r * r + params.epsilon * h_ij * h_ij)
+                        mu = h_ij * vr_visc / (r * r + params.epsilon * h_ij * h_ij)
                         visc = (-params.alpha * half * (ci + cj) * mu + params.beta * mu * mu) / (
                             half * (rho_i + rho_j))
                         if wp.static(balsara):
                             visc = visc * half * (f_i + balsara_factor(div_v[j], curl_v[j], cj, hj))
+                    if vr < zero:
                         vsig = wp.max(vsig, ci + cj - T(3.0) * vr / r)
                     else:
                         vsig = wp.max(vsig, ci + cj)
@@ -129,9 +175,14 @@ def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, energy: bo
                     if wp.static(energy):
                         du_pressure += mj * dwi * vr / r
                         du_viscous += mj * visc * dw_mean * vr / r
+                        if wp.static(conduction):
+                            du_conduction += mj * wp.abs(vr) / r * (u_i - u[j]) / (
+                                half * (rho_i + rho_j)) * dw_mean
         accel[i] = acc
         if wp.static(energy):
             du_dt[i] = a_i * du_pressure + half * du_viscous
+            if wp.static(conduction):
+                du_dt[i] = du_dt[i] + params.alpha_u * du_conduction
         v_signal[i] = vsig
 
     return gas_forces

@@ -2,12 +2,18 @@
 
 An infinitely strong shock moves outward at r_s = t/3 (gamma = 5/3); behind it the gas is at
 rest with density rho0 ((gamma+1)/(gamma-1))^d = 16 (2-D), 64 (3-D); ahead of it the
-pressureless inflow has rho0 (1 + v0 t / r)^(d-1). Particles fill the box [-0.5, 0.5]^d; with
-p0 ~ 0 the inflow is ballistic, so the free box edges cannot reach the shocked region while
-r_s + v0 t < 0.5 (t < 0.375 / v0). Errors: the median density of the particles in
-0.3 r_s < r < 0.8 r_s (away from the wall-heating dip at the centre and from the smeared
-front) against the plateau value, and the shock radius (where the binned density first falls
-below the mean of the plateau and the pre-shock density) against t/3.
+pressureless inflow has rho0 (1 + v0 t / r)^(d-1). Particles of a square lattice fill the ball
+r < 0.5; with p0 ~ 0 the inflow is ballistic, so its free edge cannot reach the shocked region
+while r_s + v0 t < 0.5 (t < 0.375 / v0), and the corners of the box around it would never
+reach it (a ball needs 1/1.27 (2-D), 1/1.91 (3-D) of the box's particles).
+
+The plain Monaghan viscosity heats the converging inflow (every pair approaches); with
+``reconstruct`` (the default here) it acts on velocities reconstructed to the pair midpoints
+and vanishes in the smooth inflow, which keeps the inflow cold and the shocked entropy right.
+
+Errors: the median density of the particles in 0.3 r_s < r < 0.8 r_s (away from the wall-heating dip at the centre and from the smeared
+front) against the plateau value, and the shock radius (where the binned density last falls
+through the mean of the plateau and the pre-shock density) against t/3.
 """
 
 from __future__ import annotations
@@ -30,8 +36,10 @@ class NohParams(GasNumerics):
     v0: float = param(1.0, "inflow speed", "length/time", gt=0.0)
     rho0: float = param(1.0, "initial density", "mass/length^d", gt=0.0)
     p0: float = param(1e-6, "initial pressure (near zero)", "energy/length^d", gt=0.0)
-    n: int = param(100, "particles per box side", ge=8, le=400)
+    n: int = param(100, "lattice points across the ball (spacing 1/n)", ge=8, le=400)
     t_end: float = param(0.3, "end time", "time", gt=0.0)
+    reconstruct: bool = param(True, "viscosity on velocities reconstructed linearly to the pair "
+                              "midpoint (slope-limited): none in smooth compression")
 
 
 @dataclass(frozen=True)
@@ -54,12 +62,18 @@ class NohReference:
         r_s = self.shock_speed() * t
         inner = (r > 0.3 * r_s) & (r < 0.8 * r_s)
         median = float(np.median(rho[inner])) if inner.any() else float("nan")
-        # measured front: outermost bin (width dx/2) whose mean density is above the mean of
-        # the plateau and the pre-shock density just outside the shock
+        # measured front: where the binned mean density (bins of dx/2) last falls through the
+        # mean of the plateau and the pre-shock density just outside the shock, interpolated
+        # linearly between the centres of the outermost bin above it and the next bin
         pre = self.rho0 * (1.0 + self.v0 * t / r_s) ** (self.dim - 1)
+        threshold = 0.5 * (self.plateau() + pre)
         centres, mean = radial_profile(host["x"], rho, np.arange(0.0, 2.0 * r_s, 0.5 * self.dx))
-        above = np.flatnonzero(mean > 0.5 * (self.plateau() + pre))
-        radius = float(centres[above[-1]]) if above.size else float("nan")
+        above = np.flatnonzero(mean > threshold)
+        radius = float("nan")
+        if above.size and above[-1] + 1 < len(mean):
+            k = above[-1]
+            radius = float(centres[k] + (centres[k + 1] - centres[k])
+                           * (mean[k] - threshold) / (mean[k] - mean[k + 1]))
         return {
             "plateau_density_median": median, "plateau_density_exact": self.plateau(),
             "plateau_rel_error": abs(median - self.plateau()) / self.plateau(),
@@ -67,8 +81,9 @@ class NohReference:
             "shock_radius": radius, "shock_radius_exact": r_s,
             "shock_radius_rel_error": abs(radius - r_s) / r_s,
             "definitions": "median particle density in 0.3 r_s < r < 0.8 r_s against "
-                           "((gamma+1)/(gamma-1))^d rho0; shock radius: outermost radial bin "
-                           "(dx/2) above the mean of plateau and pre-shock density",
+                           "((gamma+1)/(gamma-1))^d rho0; shock radius: where the binned "
+                           "density (bins of dx/2) last falls through the mean of plateau and "
+                           "pre-shock density (linear interpolation)",
         }
 
 
@@ -96,6 +111,7 @@ def setup(p: NohParams) -> SceneSetup:
                           "(need (1 + (gamma-1)/2) v0 t_end < 0.5)")
     dx = 1.0 / p.n
     x = lattice([-0.5] * d, [0.5] * d, dx, d)
+    x = x[np.linalg.norm(x, axis=1) < 0.5]
     n = len(x)
     r = np.linalg.norm(x, axis=1)
     v = -p.v0 * x / r[:, None]

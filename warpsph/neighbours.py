@@ -46,6 +46,12 @@ class NeighbourGrid:
     def id(self) -> int:
         return self._grid.id
 
+    def nbytes(self, n: int) -> int:
+        """Memory the hash grid holds for ``n`` points: their ids and cells, each double-buffered
+        for the radix sort with 1.5x headroom (``hash_grid_reserve`` in Warp's
+        native/hashgrid.cpp), and a start and an end per cell."""
+        return 2 * 2 * (3 * n // 2) * 4 + 2 * 4 * math.prod(self.dims)
+
     def cell_size(self, h: np.ndarray) -> float:
         h_max = float(h.max())
         return self.support * min(h_max, 2.0 * float(np.median(h)))

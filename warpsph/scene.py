@@ -78,6 +78,10 @@ class GasNumerics:
     alpha: float = param(1.0, "Monaghan viscosity alpha", ge=0.0)
     beta: float = param(2.0, "Monaghan viscosity beta", ge=0.0)
     balsara: bool = param(False, "Balsara (1995) shear switch on the viscosity")
+    reconstruct: bool = param(False, "viscosity on velocities reconstructed linearly to the pair "
+                              "midpoint (slope-limited): none in smooth compression")
+    conduction: float = param(0.0, "artificial conductivity alpha_u (Price 2008), signal speed "
+                              "|v_ij . r_ij|", ge=0.0, le=2.0)
     cfl: float = param(0.3, "Courant factor on h / v_sig (stable below ~0.5)", gt=0.0, le=10.0)
     force_factor: float = param(0.25, "factor of the acceleration criterion sqrt(h/|a|)", gt=0.0,
                                 le=1.0)
@@ -92,7 +96,8 @@ class GasNumerics:
         return GasPhysics(dim=dim, gamma=gamma, smoothing=self.smoothing, eta=self.resolved_eta(),
                           alpha=self.alpha, beta=self.beta, balsara=self.balsara, cfl=self.cfl,
                           force_factor=self.force_factor, h_tolerance=self.h_tolerance,
-                          h_max_iterations=self.h_max_iterations)
+                          h_max_iterations=self.h_max_iterations, reconstruct=self.reconstruct,
+                          conduction=self.conduction)
 
 
 @dataclass(frozen=True)

@@ -42,6 +42,8 @@ class GasPhysics:
     force_factor: float
     h_tolerance: float
     h_max_iterations: int
+    reconstruct: bool = False  # viscosity on midpoint-reconstructed velocities
+    conduction: float = 0.0  # artificial conductivity alpha_u
 
 
 @dataclass(frozen=True)

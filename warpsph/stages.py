@@ -57,7 +57,7 @@ class AdaptiveSummationDensity:
         ph = self.physics
         return (f"summation density, h = {ph.eta} (m/rho)^(1/d) by Newton iteration "
                 f"(tolerance {ph.h_tolerance}, at most {ph.h_max_iterations} passes), grad-h Omega, "
-                "div v, curl v")
+                "velocity gradient (div v, curl v)")
 
     def __call__(self, state: State) -> None:
         # h_reach is the kernel's one scatter (a running maximum): one buffer per thread
@@ -66,7 +66,8 @@ class AdaptiveSummationDensity:
             buffer.zero_()
         self.model.launch(self.kernel, self.model.n,
                           [self.grid.id, state.x, state.v_pred, state.m, self.params, state.h,
-                           state.rho, state.omega, state.div_v, state.curl_v, PerWorker(reach),
+                           state.rho, state.omega, state.div_v, state.curl_v, state.grad_v,
+                           PerWorker(reach),
                            state.h_iterations])
         if self.model.launch.workers(self.model.n) > 1:
             combined = state.h_reach.numpy()  # CPU only: a view that writes through
@@ -113,20 +114,31 @@ class PairForces:
         self.energy = energy
         self.density_field = density_field  # rho (summation) or rho_pred (continuity)
         self.reach_field = reach_field  # h_reach (adaptive h) or h (fixed, uniform h)
+        self.reconstruct = getattr(physics, "reconstruct", False)
+        self.conduction = getattr(physics, "conduction", 0.0)
         self.kernel = gas_force_kernel(physics.smoothing, model.dim, model.scalar,
-                                       getattr(physics, "balsara", False), energy)
+                                       getattr(physics, "balsara", False), energy, self.reconstruct,
+                                       self.conduction > 0.0)
         p = viscosity_struct(model.scalar)()
         p.alpha = model.scalar(physics.alpha)
         p.beta = model.scalar(physics.beta)
         p.epsilon = model.scalar(0.01)
+        # the mean particle spacing in units of h (h = eta dx)
+        p.eta_crit = model.scalar(1.0 / physics.eta if self.reconstruct else 0.0)
+        p.alpha_u = model.scalar(self.conduction)
         self.params = p
 
     def describe(self) -> str:
         ph = self.physics
         switch = " with Balsara switch" if getattr(ph, "balsara", False) else ""
+        if self.reconstruct:
+            switch += (", on velocities reconstructed to the pair midpoint (van Leer limiter; "
+                       "Frontiere et al. 2017)")
         if self.energy:
+            heat = (f", artificial conductivity alpha_u = {self.conduction:g} (Price 2008)"
+                    if self.conduction > 0.0 else "")
             return (f"symmetric pressure force with grad-h terms, Monaghan viscosity alpha = "
-                    f"{ph.alpha:g}, beta = {ph.beta:g}{switch}, energy equation du/dt")
+                    f"{ph.alpha:g}, beta = {ph.beta:g}{switch}, energy equation du/dt{heat}")
         return (f"symmetric pressure force, Monaghan viscosity alpha = {ph.alpha:g}, "
                 f"beta = {ph.beta:g}")
 
@@ -136,8 +148,9 @@ class PairForces:
         # walls, stored after the fluid, get no acceleration: launch over the moving particles
         self.model.launch(self.kernel, self.model.n_moving,
                           [self.grid.id, state.x, state.v_pred, state.m, state.h, reach, rho,
-                           state.omega, state.pressure, state.sound_speed, state.div_v,
-                           state.curl_v, self.params, state.accel, state.du_dt, state.v_signal])
+                           state.omega, state.pressure, state.sound_speed, state.u_pred,
+                           state.div_v, state.curl_v, state.grad_v, self.params, state.accel,
+                           state.du_dt, state.v_signal])
 
 
 def GasForces(model: Model, physics, grid: BuildNeighbourGrid) -> PairForces:

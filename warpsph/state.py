@@ -9,7 +9,7 @@ import numpy as np
 import warp as wp
 
 from .config import Precision
-from .kernels.common import scalar_type, vector_type
+from .kernels.common import matrix_type, scalar_type, vector_type
 from .launch import Launcher, until_done
 
 _launcher = functools.cache(Launcher)
@@ -102,6 +102,7 @@ class State:
     omega: wp.array  # grad-h factor Omega_i
     div_v: wp.array
     curl_v: wp.array  # |curl v|
+    grad_v: wp.array  # velocity gradient dv^a/dx^b (3x3; the reconstructed viscosity)
     v_signal: wp.array  # max signal velocity over neighbours
     h_reach: wp.array  # largest h_j of any j whose support holds i
     h_iterations: wp.array  # Newton passes used by the last density evaluation (-1: failed)
@@ -128,7 +129,8 @@ class State:
             kind=wp.array(kind, dtype=wp.int32, device=dev),
             rho=scalar(ic.rho), pressure=scalar(), sound_speed=scalar(), accel=vector(), du_dt=scalar(),
             v_pred=vector(ic.v), u_pred=scalar(ic.u), omega=scalar(np.ones(n)), div_v=scalar(),
-            curl_v=scalar(), v_signal=scalar(), h_reach=scalar(),
+            curl_v=scalar(), grad_v=wp.zeros(n, dtype=matrix_type(T), device=dev),
+            v_signal=scalar(), h_reach=scalar(),
             h_iterations=wp.zeros(n, dtype=wp.int32, device=dev),
             drho_dt=scalar(), rho_pred=scalar(ic.rho),
         )

@@ -35,9 +35,24 @@ def density(x, v, m, h, dim):
     return rho, omega, div, curl
 
 
-def gas_forces(x, v, m, h, rho, omega, p, c, alpha, beta, dim, eps=0.01, div=None, curl=None):
+def velocity_gradient(x, v, m, h, dim):
+    """(dv^a/dx^b)_i = -1/(Omega_i rho_i) sum_j m_j v_ij^a d_b W_ij(h_i) (Price 2012, eq. 79)."""
+    rho, omega, _, _ = density(x, v, m, h, dim)
+    dx, r = pair_geometry(x)
+    dwdr = m4(r, h[:, None], dim)[1]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        grad = np.where(r[..., None] > 0, dx * (dwdr / r)[..., None], 0.0)
+    dv = v[:, None, :] - v[None, :, :]
+    return -np.einsum("j,ija,ijb->iab", m, dv, grad) / (omega * rho)[:, None, None]
+
+
+def gas_forces(x, v, m, h, rho, omega, p, c, alpha, beta, dim, eps=0.01, div=None, curl=None,
+               grad_v=None, eta_crit=None, u=None, alpha_u=0.0):
     """a_i, du_i/dt, v_sig,i of Springel & Hernquist (2002) with Monaghan (1992) viscosity;
-    with div and curl given, the viscosity carries the Balsara (1995) factor (F_i + F_j)/2."""
+    with div and curl given, the viscosity carries the Balsara (1995) factor (F_i + F_j)/2;
+    with velocity gradients given, mu_ij is taken from the velocities reconstructed to the pair
+    midpoint with the van Leer limiter (Frontiere et al. 2017, eqs. 34-38); with u and alpha_u,
+    du/dt gains the artificial conductivity of Price (2008), eq. 28, signal speed |v_ij . r_ij|."""
     n = len(m)
     if div is None:
         balsara = np.ones(n)
@@ -56,18 +71,30 @@ def gas_forces(x, v, m, h, rho, omega, p, c, alpha, beta, dim, eps=0.01, div=Non
             dwi = m4(r, h[i], dim)[1]
             dwj = m4(r, h[j], dim)[1]
             vr = np.dot(v[i] - v[j], d)
+            vr_visc = vr
+            if grad_v is not None:
+                a, b = d @ grad_v[i] @ d, d @ grad_v[j] @ d
+                ratio = a / b
+                phi = max(0.0, min(1.0, 4 * ratio / (1 + ratio) ** 2))  # Frontiere eq. 35
+                eta = min(r / h[i], r / h[j])
+                if eta < eta_crit:
+                    phi *= np.exp(-(((eta - eta_crit) / 0.2) ** 2))
+                vr_visc = np.dot(v[i] - v[j] - 0.5 * phi * (grad_v[i] + grad_v[j]) @ d, d)
             visc = 0.0
-            if vr < 0:
+            if vr_visc < 0:
                 hij = 0.5 * (h[i] + h[j])
-                mu = hij * vr / (r * r + eps * hij * hij)
+                mu = hij * vr_visc / (r * r + eps * hij * hij)
                 visc = (-alpha * 0.5 * (c[i] + c[j]) * mu + beta * mu * mu) / (0.5 * (rho[i] + rho[j]))
                 visc *= 0.5 * (balsara[i] + balsara[j])
+            if vr < 0:
                 vsig[i] = max(vsig[i], c[i] + c[j] - 3 * vr / r)
             else:
                 vsig[i] = max(vsig[i], c[i] + c[j])
             dwbar = 0.5 * (dwi + dwj)
             acc[i] -= m[j] * (A[i] * dwi + A[j] * dwj + visc * dwbar) * d / r
             du[i] += A[i] * m[j] * dwi * vr / r + 0.5 * m[j] * visc * dwbar * vr / r
+            if alpha_u:
+                du[i] += alpha_u * m[j] * abs(vr) / r * (u[i] - u[j]) / (0.5 * (rho[i] + rho[j])) * dwbar
     return acc, du, vsig
 
 

@@ -53,6 +53,8 @@ def test_density_matches_brute_force(dim, n):
     np.testing.assert_allclose(state.omega.numpy(), omega, rtol=1e-10)
     np.testing.assert_allclose(state.div_v.numpy(), div, rtol=1e-9, atol=1e-9 * np.abs(div).max())
     np.testing.assert_allclose(state.curl_v.numpy(), curl, rtol=1e-9, atol=1e-9 * np.abs(div).max())
+    grad = reference.velocity_gradient(x, v, m, h, dim)
+    np.testing.assert_allclose(state.grad_v.numpy(), grad, rtol=1e-9, atol=1e-9 * np.abs(grad).max())
     # h solves rho h^d = m eta^d: |dh/h| < 1e-10 implies |drho/rho| < ~d * 1e-10 / Omega
     np.testing.assert_allclose(rho, m * (ETA / h) ** dim, rtol=1e-8)
     assert (state.h_iterations.numpy() > 1).all()  # the poor guess needed iterating

@@ -12,7 +12,9 @@ from . import reference
 from .test_density import disordered_particles, physics
 
 
-def force_state(dim, n, seed, precision=Precision.FLOAT64, equal_mass=False, balsara=False):
+def force_state(dim, n, seed, precision=Precision.FLOAT64, equal_mass=False, **physics_changes):
+    """Random particles and fields; ``physics_changes`` (balsara=True, reconstruct=True) go to
+    the gas physics."""
     x, v, m, h = disordered_particles(n, dim, seed)
     if equal_mass:
         m = np.full(n, 1.0 / n)
@@ -21,7 +23,11 @@ def force_state(dim, n, seed, precision=Precision.FLOAT64, equal_mass=False, bal
     state = State.from_initial(model, InitialConditions(x, v, np.ones(n), m, h))
     fields = dict(rho=rng.uniform(0.5, 2.0, n), omega=rng.uniform(0.8, 1.2, n),
                   pressure=rng.uniform(0.1, 1.0, n), sound_speed=rng.uniform(0.5, 1.5, n),
-                  div_v=rng.normal(size=n), curl_v=rng.uniform(0, 1, n))
+                  div_v=rng.normal(size=n), curl_v=rng.uniform(0, 1, n),
+                  u_pred=rng.uniform(0.5, 3.0, n))
+    grad_v = np.zeros((n, 3, 3))
+    grad_v[:, :dim, :dim] = rng.normal(size=(n, dim, dim)) - 2.0 * np.eye(dim)  # mostly compressive
+    fields["grad_v"] = grad_v
     for name, values in fields.items():
         getattr(state, name).assign(values.astype(model.numpy_dtype))
     _, r = reference.pair_geometry(x)
@@ -29,8 +35,7 @@ def force_state(dim, n, seed, precision=Precision.FLOAT64, equal_mass=False, bal
     grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
     grid(state)
     ph = physics(dim)
-    if balsara:
-        ph = type(ph)(**{**ph.__dict__, "balsara": True})
+    ph = type(ph)(**{**ph.__dict__, **physics_changes})
     GasForces(model, ph, grid)(state)
     return state, dict(x=x, v=v, m=m, h=h, **fields)
 
@@ -57,10 +62,73 @@ def test_balsara_switch_matches_brute_force():
     np.testing.assert_allclose(state.du_dt.numpy(), du, rtol=1e-10, atol=1e-12 * np.abs(du).max())
 
 
-@pytest.mark.parametrize("dim", [1, 2, 3])
-def test_pair_forces_cancel_to_round_off(dim):
+@pytest.mark.parametrize("dim", [2, 3])
+def test_reconstructed_viscosity_matches_brute_force(dim):
+    state, f = force_state(dim, 150, seed=30 + dim, reconstruct=True)
+    eta_crit = 1.0 / physics(dim).eta
+    acc, du, vsig = reference.gas_forces(f["x"], f["v"], f["m"], f["h"], f["rho"], f["omega"],
+                                         f["pressure"], f["sound_speed"], 1.0, 2.0, dim,
+                                         grad_v=f["grad_v"], eta_crit=eta_crit)
+    plain, _ = force_state(dim, 150, seed=30 + dim)
+    assert not np.allclose(plain.accel.numpy(), acc)  # the reconstruction matters here
+    np.testing.assert_allclose(state.accel.numpy(), acc, rtol=1e-10, atol=1e-12 * np.abs(acc).max())
+    np.testing.assert_allclose(state.du_dt.numpy(), du, rtol=1e-10, atol=1e-12 * np.abs(du).max())
+    np.testing.assert_allclose(state.v_signal.numpy(), vsig, rtol=1e-12)
+
+
+def test_artificial_conductivity_matches_brute_force_and_conserves_energy():
+    state, f = force_state(3, 150, seed=41, conduction=1.0)
+    acc, du, _ = reference.gas_forces(f["x"], f["v"], f["m"], f["h"], f["rho"], f["omega"],
+                                      f["pressure"], f["sound_speed"], 1.0, 2.0, 3,
+                                      u=f["u_pred"], alpha_u=1.0)
+    plain, _ = force_state(3, 150, seed=41)
+    np.testing.assert_array_equal(state.accel.numpy(), plain.accel.numpy())  # heat only
+    heat = state.du_dt.numpy() - plain.du_dt.numpy()
+    assert np.abs(heat).max() > 0.05 * np.abs(plain.du_dt.numpy()).max()
+    np.testing.assert_allclose(state.du_dt.numpy(), du, rtol=1e-10, atol=1e-12 * np.abs(du).max())
+    # the exchange is antisymmetric: sum_i m_i (du_i/dt from conduction) = 0 to round-off
+    assert abs(f["m"] @ heat) <= 1e-13 * (f["m"] @ np.abs(heat))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_linear_velocity_field_feels_no_reconstructed_viscosity(dim):
+    """Uniform compression v = -x on a lattice (no pair closer than dx = eta_crit h): the
+    midpoint velocities agree, so the forces are the inviscid ones, while the plain Monaghan
+    viscosity acts on every pair."""
+    g = (np.arange(8) + 0.5) / 8
+    x = np.zeros((8**dim, 3))
+    x[:, :dim] = np.stack(np.meshgrid(*[g] * dim, indexing="ij"), -1).reshape(-1, dim)
+    n = len(x)
+    model = Model(dim, n, Precision.FLOAT64, "cpu")
+    h = np.full(n, physics(dim).eta / 8)
+    grad_v = np.zeros((n, 3, 3))
+    grad_v[:, :dim, :dim] = -np.eye(dim)
+
+    def accelerations(**changes):
+        state = State.from_initial(model, InitialConditions(x, -x, np.ones(n), np.full(n, 1.0 / n), h))
+        for name, values in dict(rho=np.ones(n), omega=np.ones(n), pressure=np.ones(n),
+                                 sound_speed=np.ones(n), h_reach=h, grad_v=grad_v).items():
+            getattr(state, name).assign(values)
+        grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
+        grid(state)
+        ph = physics(dim)
+        GasForces(model, type(ph)(**{**ph.__dict__, **changes}), grid)(state)
+        return state.accel.numpy(), state.du_dt.numpy()
+
+    inviscid, du_inviscid = accelerations(alpha=0.0, beta=0.0)
+    reconstructed, du_reconstructed = accelerations(reconstruct=True)
+    plain, du_plain = accelerations()
+    scale = np.abs(inviscid).max()
+    np.testing.assert_allclose(reconstructed, inviscid, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(du_reconstructed, du_inviscid, rtol=0,
+                               atol=1e-12 * np.abs(du_inviscid).max())
+    assert np.abs(plain - inviscid).max() > 0.05 * scale
+
+
+@pytest.mark.parametrize("dim,changes", [(1, {}), (2, {}), (3, {}), (3, {"reconstruct": True})])
+def test_pair_forces_cancel_to_round_off(dim, changes):
     """Equal masses: total momentum change sum_i m a_i vanishes to float64 round-off."""
-    state, f = force_state(dim, 300, seed=20 + dim, equal_mass=True)
+    state, f = force_state(dim, 300, seed=20 + dim, equal_mass=True, **changes)
     ma = f["m"][:, None] * state.accel.numpy()
     assert np.abs(ma.sum(axis=0)).max() <= 1e-14 * np.abs(ma).sum()
 
