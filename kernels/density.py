@@ -40,9 +40,11 @@ def density_struct(T):
 
 
 @functools.cache
-def density_kernel(kind: SmoothingKind, dim: int, T):
-    """Kernel: adaptive-h summation density. Writes h, rho, omega, div_v, curl_v, grad_v,
-    h_reach and ``iterations`` (passes used, or -1 where the iteration did not converge)."""
+def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False):
+    """Kernel: adaptive-h summation density. Writes h, rho, omega, div_v, curl_v, h_reach,
+    ``iterations`` (passes used, or -1 where the iteration did not converge) and, if
+    ``gradient``, the velocity gradient grad_v (else div and curl are summed directly: the nine
+    sums of the matrix cost about 6 % of the kernel)."""
     V = vector_type(T)
     M = matrix_type(T)
     sm = smoothing(kind, dim, T)
@@ -76,13 +78,17 @@ def density_kernel(kind: SmoothingKind, dim: int, T):
         hi = h[i]
         rho_i = T(0.0)
         drho_dh = T(0.0)
+        div = T(0.0)
+        curl = V(T(0.0), T(0.0), T(0.0))
         grad = M()
         used = int(-1)
         for it in range(params.max_iterations):
-            # sums of m_j f(q), m_j (d f + q f') and -m_j f'/r v_ij x_ij^T: the factors
-            # sigma/h^d and 1/h are applied once, after the loop
+            # sums of m_j f(q), m_j (d f + q f') and -m_j f'/r v_ij x_ij^T (or its trace and
+            # antisymmetric part): the factors sigma/h^d and 1/h are applied once, after the loop
             sum_f = T(0.0)
             sum_dh = T(0.0)
+            div = T(0.0)
+            curl = V(T(0.0), T(0.0), T(0.0))
             grad = M()
             inv_h = T(1.0) / hi
             radius = support * hi
@@ -100,10 +106,18 @@ def density_kernel(kind: SmoothingKind, dim: int, T):
                     sum_dh += mj * (d * fq + q * dfq)
                     wp.atomic_max(h_reach, j, hi)
                     if r > T(0.0):
-                        grad -= (mj * dfq / r) * wp.outer(vi - v[j], dx)
+                        g = mj * dfq / r
+                        dv = vi - v[j]
+                        if wp.static(gradient):
+                            grad -= g * wp.outer(dv, dx)
+                        else:
+                            div -= g * wp.dot(dv, dx)
+                            curl += g * wp.cross(dv, dx)
             w_norm = norm(inv_h)
             rho_i = w_norm * sum_f
             drho_dh = -w_norm * inv_h * sum_dh
+            div = div * (w_norm * inv_h)
+            curl = curl * (w_norm * inv_h)
             grad = grad * (w_norm * inv_h)
             rho_h = mi * wp.pow(params.eta / hi, d)
             f = rho_i - rho_h
@@ -120,11 +134,15 @@ def density_kernel(kind: SmoothingKind, dim: int, T):
         h[i] = hi
         rho[i] = rho_i
         omega[i] = om
-        grad = grad / (om * rho_i)
-        grad_v[i] = grad
-        div_v[i] = wp.trace(grad)
-        curl_v[i] = wp.length(V(grad[2, 1] - grad[1, 2], grad[0, 2] - grad[2, 0],
-                                grad[1, 0] - grad[0, 1]))
+        if wp.static(gradient):
+            grad = grad / (om * rho_i)
+            grad_v[i] = grad
+            div_v[i] = wp.trace(grad)
+            curl_v[i] = wp.length(V(grad[2, 1] - grad[1, 2], grad[0, 2] - grad[2, 0],
+                                    grad[1, 0] - grad[0, 1]))
+        else:
+            div_v[i] = div / (om * rho_i)
+            curl_v[i] = wp.length(curl) / (om * rho_i)
         iterations[i] = used
 
     return summation_density

@@ -119,7 +119,8 @@ class Simulation:
         threads = available_cores() if options.threads is None else options.threads
         self.model = Model(dim=setup.physics.dim, n=len(ic.m), precision=options.precision,
                            device=options.device, n_fluid=ic.n_fluid, threads=threads)
-        self.state = State.from_initial(self.model, ic)
+        self.state = State.from_initial(self.model, ic, velocity_gradient=getattr(
+            setup.physics, "reconstruct", False))
         self.scheme: Scheme = build_scheme(setup.physics, self.model)
         self.frames = FrameWriter(self.out_dir)
         self.diagnostics = Diagnostics(self.out_dir / "diagnostics.csv")

@@ -42,7 +42,8 @@ class AdaptiveSummationDensity:
     def __init__(self, model: Model, physics, grid: BuildNeighbourGrid):
         self.model = model
         self.grid = grid.grid
-        self.kernel = density_kernel(physics.smoothing, model.dim, model.scalar)
+        self.kernel = density_kernel(physics.smoothing, model.dim, model.scalar,
+                                     gradient=physics.reconstruct)
         p = density_struct(model.scalar)()
         p.eta = model.scalar(physics.eta)
         p.tolerance = model.scalar(physics.h_tolerance)

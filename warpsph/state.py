@@ -102,7 +102,7 @@ class State:
     omega: wp.array  # grad-h factor Omega_i
     div_v: wp.array
     curl_v: wp.array  # |curl v|
-    grad_v: wp.array  # velocity gradient dv^a/dx^b (3x3; the reconstructed viscosity)
+    grad_v: wp.array  # velocity gradient dv^a/dx^b (3x3), for a reconstructed viscosity only
     v_signal: wp.array  # max signal velocity over neighbours
     h_reach: wp.array  # largest h_j of any j whose support holds i
     h_iterations: wp.array  # Newton passes used by the last density evaluation (-1: failed)
@@ -110,7 +110,10 @@ class State:
     rho_pred: wp.array  # density predicted to the force evaluation time (continuity scheme)
 
     @classmethod
-    def from_initial(cls, model: Model, ic: InitialConditions) -> State:
+    def from_initial(cls, model: Model, ic: InitialConditions,
+                     velocity_gradient: bool = False) -> State:
+        """The arrays of ``ic``; ``grad_v`` is empty unless ``velocity_gradient`` (36 B per
+        particle in float32 that only the reconstructed viscosity reads)."""
         n, dev, T, V = model.n, model.device, model.scalar, model.vector
         f = model.numpy_dtype
 
@@ -129,7 +132,8 @@ class State:
             kind=wp.array(kind, dtype=wp.int32, device=dev),
             rho=scalar(ic.rho), pressure=scalar(), sound_speed=scalar(), accel=vector(), du_dt=scalar(),
             v_pred=vector(ic.v), u_pred=scalar(ic.u), omega=scalar(np.ones(n)), div_v=scalar(),
-            curl_v=scalar(), grad_v=wp.zeros(n, dtype=matrix_type(T), device=dev),
+            curl_v=scalar(),
+            grad_v=wp.zeros(n if velocity_gradient else 0, dtype=matrix_type(T), device=dev),
             v_signal=scalar(), h_reach=scalar(),
             h_iterations=wp.zeros(n, dtype=wp.int32, device=dev),
             drho_dt=scalar(), rho_pred=scalar(ic.rho),
@@ -138,8 +142,7 @@ class State:
     def permute(self, order: np.ndarray) -> None:
         """Reorder every particle array: new particle k is old particle ``order[k]``. All or
         nothing: a Ctrl-C during the copies is raised after the last one."""
-        permuted = [(getattr(self, f.name), getattr(self, f.name).numpy()[order])
-                    for f in fields(self)]
+        permuted = [(getattr(self, name), values[order]) for name, values in self.host().items()]
         interrupt = None
         for array, values in permuted:  # assign is safe to repeat
             interrupt = until_done(lambda: array.assign(values)) or interrupt
@@ -147,5 +150,8 @@ class State:
             raise interrupt
 
     def host(self) -> dict[str, np.ndarray]:
-        """Host copies of every array (views on the CPU), by field name."""
-        return {f.name: getattr(self, f.name).numpy() for f in fields(self)}
+        """Host copies of every per-particle array (views on the CPU), by field name (an empty
+        ``grad_v`` is left out)."""
+        n = self.m.shape[0]
+        arrays = {f.name: getattr(self, f.name) for f in fields(self)}
+        return {name: a.numpy() for name, a in arrays.items() if a.shape[0] == n}

@@ -27,25 +27,29 @@ def disordered_particles(n, dim, seed):
     return x, v, m, h
 
 
-def physics(dim, tol=1e-10):
+def physics(dim, tol=1e-10, reconstruct=False):
     return GasPhysics(dim=dim, gamma=1.4, smoothing=SmoothingKind.CUBIC_SPLINE, eta=ETA, alpha=1.0,
                       beta=2.0, balsara=False, cfl=0.3, force_factor=0.25, h_tolerance=tol,
-                      h_max_iterations=100)
+                      h_max_iterations=100, reconstruct=reconstruct)
 
 
-def run_density(x, v, m, h, dim, tol=1e-10):
+def run_density(x, v, m, h, dim, tol=1e-10, gradient=False):
+    """The density stage; with ``gradient`` (a reconstructed viscosity) it sums the velocity
+    gradient matrix, else div v and curl v directly."""
     model = Model(dim, len(m), Precision.FLOAT64, "cpu")
-    state = State.from_initial(model, InitialConditions(x, v, np.ones(len(m)), m, h))
+    state = State.from_initial(model, InitialConditions(x, v, np.ones(len(m)), m, h),
+                               velocity_gradient=gradient)
     grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
     grid(state)
-    AdaptiveSummationDensity(model, physics(dim, tol), grid)(state)
+    AdaptiveSummationDensity(model, physics(dim, tol, reconstruct=gradient), grid)(state)
     return state
 
 
+@pytest.mark.parametrize("gradient", [False, True])
 @pytest.mark.parametrize("dim,n", [(1, 200), (2, 300), (3, 400)])
-def test_density_matches_brute_force(dim, n):
+def test_density_matches_brute_force(dim, n, gradient):
     x, v, m, h0 = disordered_particles(n, dim, seed=dim)
-    state = run_density(x, v, m, h0, dim)
+    state = run_density(x, v, m, h0, dim, gradient=gradient)
     h = state.h.numpy()
     rho, omega, div, curl = reference.density(x, v, m, h, dim)
     # same sums in another order: agreement to float64 round-off
@@ -53,8 +57,12 @@ def test_density_matches_brute_force(dim, n):
     np.testing.assert_allclose(state.omega.numpy(), omega, rtol=1e-10)
     np.testing.assert_allclose(state.div_v.numpy(), div, rtol=1e-9, atol=1e-9 * np.abs(div).max())
     np.testing.assert_allclose(state.curl_v.numpy(), curl, rtol=1e-9, atol=1e-9 * np.abs(div).max())
-    grad = reference.velocity_gradient(x, v, m, h, dim)
-    np.testing.assert_allclose(state.grad_v.numpy(), grad, rtol=1e-9, atol=1e-9 * np.abs(grad).max())
+    if gradient:
+        grad = reference.velocity_gradient(x, v, m, h, dim)
+        np.testing.assert_allclose(state.grad_v.numpy(), grad, rtol=1e-9,
+                                   atol=1e-9 * np.abs(grad).max())
+    else:
+        assert state.grad_v.shape[0] == 0  # not allocated where nothing reads it
     # h solves rho h^d = m eta^d: |dh/h| < 1e-10 implies |drho/rho| < ~d * 1e-10 / Omega
     np.testing.assert_allclose(rho, m * (ETA / h) ** dim, rtol=1e-8)
     assert (state.h_iterations.numpy() > 1).all()  # the poor guess needed iterating

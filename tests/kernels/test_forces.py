@@ -20,7 +20,8 @@ def force_state(dim, n, seed, precision=Precision.FLOAT64, equal_mass=False, **p
         m = np.full(n, 1.0 / n)
     rng = np.random.default_rng(seed + 100)
     model = Model(dim, n, precision, "cpu")
-    state = State.from_initial(model, InitialConditions(x, v, np.ones(n), m, h))
+    state = State.from_initial(model, InitialConditions(x, v, np.ones(n), m, h),
+                               velocity_gradient=True)
     fields = dict(rho=rng.uniform(0.5, 2.0, n), omega=rng.uniform(0.8, 1.2, n),
                   pressure=rng.uniform(0.1, 1.0, n), sound_speed=rng.uniform(0.5, 1.5, n),
                   div_v=rng.normal(size=n), curl_v=rng.uniform(0, 1, n),
@@ -105,7 +106,8 @@ def test_linear_velocity_field_feels_no_reconstructed_viscosity(dim):
     grad_v[:, :dim, :dim] = -np.eye(dim)
 
     def accelerations(**changes):
-        state = State.from_initial(model, InitialConditions(x, -x, np.ones(n), np.full(n, 1.0 / n), h))
+        state = State.from_initial(model, InitialConditions(x, -x, np.ones(n), np.full(n, 1.0 / n), h),
+                                   velocity_gradient=True)
         for name, values in dict(rho=np.ones(n), omega=np.ones(n), pressure=np.ones(n),
                                  sound_speed=np.ones(n), h_reach=h, grad_v=grad_v).items():
             getattr(state, name).assign(values)
