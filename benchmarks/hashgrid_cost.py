@@ -5,7 +5,7 @@ problem: 3-D jittered lattice sorted by cell, h = 1.15 dx, cell = support = 2h):
 
 - ``iterate``: the grid query alone (counts the candidates);
 - ``c_arithmetic``: the C density loop's arithmetic (distance test, cubic spline sum);
-- warpsph's density stage (adaptive h, dW/dh, velocity gradient, h_reach), as in throughput.py;
+- warpsph's density stage (adaptive h, dW/dh, div v, curl v, h_reach), as in throughput.py;
 
 and the C density loop of ``shared/bench/sph_ref.c``, all in the same run (best of 5).
 

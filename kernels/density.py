@@ -43,8 +43,8 @@ def density_struct(T):
 def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False):
     """Kernel: adaptive-h summation density. Writes h, rho, omega, div_v, curl_v, h_reach,
     ``iterations`` (passes used, or -1 where the iteration did not converge) and, if
-    ``gradient``, the velocity gradient grad_v (else div and curl are summed directly: the nine
-    sums of the matrix cost about 6 % of the kernel)."""
+    ``gradient``, the velocity gradient grad_v (else div and curl are summed directly, and no
+    grad_v array is needed)."""
     V = vector_type(T)
     M = matrix_type(T)
     sm = smoothing(kind, dim, T)

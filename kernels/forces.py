@@ -18,9 +18,12 @@ pair's midpoint with the velocity gradients G of the density pass (Frontiere, Ra
     Phi_ij = 4 a b / (a + b)^2 if a b > 0 else 0, a = x_ij . G_i x_ij, b = x_ij . G_j x_ij
 (the van Leer limiter of the two slopes along x_ij), times exp(-((eta_ij - eta_c) / 0.2)^2)
 for pairs closer than eta_c = dx / h (eta_ij = r / max(h_i, h_j)). A linear velocity field,
-such as the smooth converging inflow of the Noh problem, then feels no viscosity; a shock or
-interpenetrating particles (slopes of opposite sign, or pairs too close) feel the full one.
-The energy equation keeps the true v_ij, so the viscous work still balances the kinetic energy.
+such as the smooth converging inflow of the Noh problem, then feels no viscosity; at a shock
+the two slopes differ (Phi < 1), interpenetrating particles have slopes of opposite sign
+(Phi = 0), and pairs closer than the mean spacing get a smoothly growing share of the plain
+viscosity. It acts only on pairs that really approach (v_ij . x_ij < 0 as well as the
+reconstructed value): the energy equation keeps the true v_ij, so the viscous work balances the
+kinetic energy, and heating m_j Pi_ij v_ij . grad W_ij stays >= 0 (no anti-dissipation).
 
 Optionally (``conduction``) an artificial conductivity (Price 2008, eq. 28) with the velocity
 signal speed |v_ij . x_ij| / r of Wadsley, Veeravalli & Couchman (2008) / Price et al. (2018),
@@ -158,7 +161,7 @@ def gas_force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, energy: bo
                             phi = phi * wp.exp(-e * e)
                         vr_visc = wp.dot(dv - (half * phi) * (slope_i + slope_j), dx)
                     visc = zero
-                    if vr_visc < zero:
+                    if vr < zero and vr_visc < zero:
                         h_ij = half * (hi + hj)
                         mu = h_ij * vr_visc / (r * r + params.epsilon * h_ij * h_ij)
                         visc = (-params.alpha * half * (ci + cj) * mu + params.beta * mu * mu) / (

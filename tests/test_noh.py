@@ -36,14 +36,14 @@ def test_noh_2d_plain_viscosity_heats_the_inflow(scene_run):
 def test_noh_3d_coarse(scene_run):
     """3-D at n = 32 (17256 particles in the ball, about a minute on 2 threads). Issue 6's 10 %
     plateau needs n = 64 (137376 particles, 13 minutes: 57.9, 9.5 % low; see the README); the
-    error falls at first order in 1/n (32 / 48 / 64: 21.3 / 13.5 / 9.5 %), so this coarse run
-    checks the measured values: plateau 50.40 (21.3 % low), radius 0.1089 (+8.9 %). The plain
+    error falls at first order in 1/n (32 / 48 / 64: 21.5 / 13.5 / 9.5 %), so this coarse run
+    checks the measured values: plateau 50.26 (21.5 % low), radius 0.1089 (+8.9 %). The plain
     viscosity gives 24.0 here (62 % low): it preheats the inflow to u = 0.03 ahead of the
     shock, 6 % of the shocked 0.5."""
     report, _ = scene_run("noh", ["dim=3", "n=32"], precision="float32", outputs=2)
     e, c = report["errors"], report["conservation"]
     assert e["plateau_density_exact"] == 64.0
-    # measured 21.3 % and 8.9 %; the bounds leave 2 points for round-off in other orders
+    # measured 21.5 % and 8.9 %; the bounds leave 2 points for round-off in other orders
     assert e["plateau_rel_error"] <= 0.235
     assert e["shock_radius_rel_error"] <= 0.11
     assert c["energy_rel_change"] < 1e-3

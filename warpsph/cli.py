@@ -82,6 +82,16 @@ def cmd_list(args) -> int:
     return EXIT_OK
 
 
+def _init_warp():
+    """Import and initialise Warp without its banner and module-load lines (imported lazily:
+    ``warpsph list`` does not need it)."""
+    import warp as wp
+
+    wp.config.log_level = wp.LOG_WARNING
+    wp.init()
+    return wp
+
+
 def cmd_show(args) -> int:
     from .scheme import build_scheme
     from .state import Model
@@ -93,6 +103,7 @@ def cmd_show(args) -> int:
     setup = scene.setup(params)
     model = Model(setup.physics.dim, len(setup.initial.m), Precision.FLOAT32, "cpu",
                   n_fluid=setup.initial.n_fluid)
+    _init_warp()
     print(f"\nscheme ({type(setup.physics).__name__}, {model.n} particles at the defaults):")
     for k, line in enumerate(build_scheme(setup.physics, model).stage_lines(), 1):
         print(f"  {k}. {line}")
@@ -130,10 +141,7 @@ def cmd_run(args) -> int:
         _check_restart(args.restart, scene.name, len(setup.initial.m))
     options = RunOptions(device=args.device, precision=Precision(args.precision),
                          outputs=args.outputs, quiet=args.quiet, threads=args.threads)
-    import warp as wp
-
-    wp.config.log_level = wp.LOG_WARNING  # no banner or module-load lines
-    wp.init()
+    wp = _init_warp()
     try:
         wp.get_device(args.device)
     except Exception:
@@ -226,10 +234,7 @@ def cmd_study(args) -> int:
     plan = plan_study(scene, args.sets, name, values)
     if args.repeat < 1:
         raise ConfigError(f"--repeat {args.repeat}: must be at least 1")
-    import warp as wp
-
-    wp.config.log_level = wp.LOG_WARNING
-    wp.init()
+    _init_warp()
     options = RunOptions(device=args.device, precision=Precision(args.precision), quiet=True,
                          threads=args.threads)
     check_options(options)

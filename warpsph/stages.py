@@ -21,6 +21,13 @@ class SimulationError(RuntimeError):
     """The run cannot go on (non-finite values, a failed iteration): CLI exit code 1."""
 
 
+def require_velocity_gradient(state: State, model: Model) -> None:
+    """The kernels index grad_v without bounds checks: refuse a state made without it."""
+    if state.grad_v.shape[0] != model.n:
+        raise ValueError("the reconstructed viscosity needs the velocity gradient: make the state "
+                         "with State.from_initial(..., velocity_gradient=True)")
+
+
 class BuildNeighbourGrid:
     name = "neighbour-grid"
     refresh_on_output = True
@@ -58,9 +65,11 @@ class AdaptiveSummationDensity:
         ph = self.physics
         return (f"summation density, h = {ph.eta} (m/rho)^(1/d) by Newton iteration "
                 f"(tolerance {ph.h_tolerance}, at most {ph.h_max_iterations} passes), grad-h Omega, "
-                "velocity gradient (div v, curl v)")
+                + ("velocity gradient (div v, curl v)" if ph.reconstruct else "div v, curl v"))
 
     def __call__(self, state: State) -> None:
+        if self.physics.reconstruct:
+            require_velocity_gradient(state, self.model)
         # h_reach is the kernel's one scatter (a running maximum): one buffer per thread
         reach = [state.h_reach, *self.reach_buffers]
         for buffer in reach:
@@ -144,6 +153,8 @@ class PairForces:
                 f"beta = {ph.beta:g}")
 
     def __call__(self, state: State) -> None:
+        if self.reconstruct:
+            require_velocity_gradient(state, self.model)
         rho = getattr(state, self.density_field)
         reach = getattr(state, self.reach_field)
         # walls, stored after the fluid, get no acceleration: launch over the moving particles

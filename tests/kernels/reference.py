@@ -74,14 +74,13 @@ def gas_forces(x, v, m, h, rho, omega, p, c, alpha, beta, dim, eps=0.01, div=Non
             vr_visc = vr
             if grad_v is not None:
                 a, b = d @ grad_v[i] @ d, d @ grad_v[j] @ d
-                ratio = a / b
-                phi = max(0.0, min(1.0, 4 * ratio / (1 + ratio) ** 2))  # Frontiere eq. 35
+                phi = 4 * a * b / (a + b) ** 2 if a * b > 0 else 0.0  # Frontiere eq. 35, van Leer
                 eta = min(r / h[i], r / h[j])
                 if eta < eta_crit:
                     phi *= np.exp(-(((eta - eta_crit) / 0.2) ** 2))
                 vr_visc = np.dot(v[i] - v[j] - 0.5 * phi * (grad_v[i] + grad_v[j]) @ d, d)
             visc = 0.0
-            if vr_visc < 0:
+            if vr < 0 and vr_visc < 0:
                 hij = 0.5 * (h[i] + h[j])
                 mu = hij * vr_visc / (r * r + eps * hij * hij)
                 visc = (-alpha * 0.5 * (c[i] + c[j]) * mu + beta * mu * mu) / (0.5 * (rho[i] + rho[j]))

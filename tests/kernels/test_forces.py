@@ -77,6 +77,17 @@ def test_reconstructed_viscosity_matches_brute_force(dim):
     np.testing.assert_allclose(state.v_signal.numpy(), vsig, rtol=1e-12)
 
 
+def test_reconstruction_without_the_gradient_array_is_refused():
+    x, v, m, h = disordered_particles(50, 3, seed=1)
+    model = Model(3, 50, Precision.FLOAT64, "cpu")
+    state = State.from_initial(model, InitialConditions(x, v, np.ones(50), m, h))  # no grad_v
+    grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
+    grid(state)
+    ph = physics(3)
+    with pytest.raises(ValueError, match="velocity gradient"):
+        GasForces(model, type(ph)(**{**ph.__dict__, "reconstruct": True}), grid)(state)
+
+
 def test_artificial_conductivity_matches_brute_force_and_conserves_energy():
     state, f = force_state(3, 150, seed=41, conduction=1.0)
     acc, du, _ = reference.gas_forces(f["x"], f["v"], f["m"], f["h"], f["rho"], f["omega"],
@@ -135,18 +146,23 @@ def test_pair_forces_cancel_to_round_off(dim, changes):
     assert np.abs(ma.sum(axis=0)).max() <= 1e-14 * np.abs(ma).sum()
 
 
-def test_two_particle_forces_are_exactly_opposite():
+@pytest.mark.parametrize("changes", [{}, {"reconstruct": True}])
+def test_two_particle_forces_are_exactly_opposite(changes):
+    """Bit for bit, also with reconstructed velocities (random, compressive gradients)."""
     model = Model(3, 2, Precision.FLOAT64, "cpu")
     x = np.array([[0.0, 0.0, 0.0], [0.13, -0.07, 0.05]])
     v = np.array([[0.3, 0.1, 0.0], [-0.2, 0.0, 0.4]])
     state = State.from_initial(model, InitialConditions(x, v, np.ones(2), np.full(2, 0.01),
-                                                        np.array([0.1, 0.14])))
+                                                        np.array([0.1, 0.14])),
+                               velocity_gradient=True)
+    grad_v = np.random.default_rng(3).normal(size=(2, 3, 3)) - np.eye(3)
     for name, values in dict(rho=[1.0, 1.3], omega=[0.9, 1.1], pressure=[0.4, 0.9],
-                             sound_speed=[1.0, 1.2], h_reach=[0.14, 0.14]).items():
+                             sound_speed=[1.0, 1.2], h_reach=[0.14, 0.14], grad_v=grad_v).items():
         getattr(state, name).assign(np.array(values))
     grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
     grid(state)
-    GasForces(model, physics(3), grid)(state)
+    ph = physics(3)
+    GasForces(model, type(ph)(**{**ph.__dict__, **changes}), grid)(state)
     a = state.accel.numpy()
     assert np.any(a != 0)
     np.testing.assert_array_equal(a[0], -a[1])
