@@ -13,12 +13,11 @@ and the C density loop of ``shared/bench/sph_ref.c``, all in the same run (best 
 """
 
 import argparse
-import time
 
 import numpy as np
 import warp as wp
 
-from throughput import bench_setup, jittered_lattice, measure, run_c
+from throughput import best_of, bench_setup, jittered_lattice, measure, run_c
 from warpsph.config import Precision
 from warpsph.neighbours import cell_order
 
@@ -52,14 +51,9 @@ def c_arithmetic(grid: wp.uint64, x: wp.array(dtype=wp.vec3), radius: float,
 
 
 def best_ms(kernel, n: int, args: list, repeat: int = 5) -> float:
+    """Best of ``repeat`` launches after one that compiles and warms the caches."""
     wp.launch(kernel, n, args)
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        wp.launch(kernel, n, args)
-        wp.synchronize()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * min(times)
+    return 1e3 * best_of(lambda: wp.launch(kernel, n, args), repeat)
 
 
 def main() -> None:

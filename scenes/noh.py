@@ -11,8 +11,8 @@ The plain Monaghan viscosity heats the converging inflow (every pair approaches)
 ``reconstruct`` (the default here) it acts on velocities reconstructed to the pair midpoints
 and vanishes in the smooth inflow, which keeps the inflow cold and the shocked entropy right.
 
-Errors: the median density of the particles in 0.3 r_s < r < 0.8 r_s (away from the wall-heating dip at the centre and from the smeared
-front) against the plateau value, and the shock radius (where the binned density last falls
+Errors: the median density of the particles in 0.3 r_s < r < 0.8 r_s (away from the
+wall-heating dip at the centre and from the smeared front) against the plateau value, and the shock radius (where the binned density last falls
 through the mean of the plateau and the pre-shock density) against t/3.
 """
 
@@ -111,9 +111,9 @@ def setup(p: NohParams) -> SceneSetup:
                           "(need (1 + (gamma-1)/2) v0 t_end < 0.5)")
     dx = 1.0 / p.n
     x = lattice([-0.5] * d, [0.5] * d, dx, d)
-    x = x[np.linalg.norm(x, axis=1) < 0.5]
-    n = len(x)
     r = np.linalg.norm(x, axis=1)
+    x, r = x[r < 0.5], r[r < 0.5]
+    n = len(x)
     v = -p.v0 * x / r[:, None]
     mass = p.rho0 * dx**d
     u = np.full(n, p.p0 / ((p.gamma - 1.0) * p.rho0))

@@ -21,15 +21,20 @@ def pair_geometry(x):
     return dx, np.linalg.norm(dx, axis=2)
 
 
-def density(x, v, m, h, dim):
-    """rho, Omega, div v, |curl v| of Price (2012), eqs. 10, 31 at given h (gather, own h)."""
+def _density_sums(x, v, m, h, dim):
+    """rho, Omega, grad_i W_ij(h_i) (zero for i = j) and v_ij of every pair."""
     dx, r = pair_geometry(x)
     w, dwdr, dwdh = m4(r, h[:, None], dim)
     rho = (m[None, :] * w).sum(axis=1)
     omega = 1 + h / (dim * rho) * (m[None, :] * dwdh).sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         grad = np.where(r[..., None] > 0, dx * (dwdr / r)[..., None], 0.0)
-    dv = v[:, None, :] - v[None, :, :]
+    return rho, omega, grad, v[:, None, :] - v[None, :, :]
+
+
+def density(x, v, m, h, dim):
+    """rho, Omega, div v, |curl v| of Price (2012), eqs. 10, 31 at given h (gather, own h)."""
+    rho, omega, grad, dv = _density_sums(x, v, m, h, dim)
     div = -(m[None, :] * np.einsum("ijk,ijk->ij", dv, grad)).sum(axis=1) / (omega * rho)
     curl = np.linalg.norm((m[None, :, None] * np.cross(dv, grad)).sum(axis=1), axis=1) / (omega * rho)
     return rho, omega, div, curl
@@ -37,12 +42,7 @@ def density(x, v, m, h, dim):
 
 def velocity_gradient(x, v, m, h, dim):
     """(dv^a/dx^b)_i = -1/(Omega_i rho_i) sum_j m_j v_ij^a d_b W_ij(h_i) (Price 2012, eq. 79)."""
-    rho, omega, _, _ = density(x, v, m, h, dim)
-    dx, r = pair_geometry(x)
-    dwdr = m4(r, h[:, None], dim)[1]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        grad = np.where(r[..., None] > 0, dx * (dwdr / r)[..., None], 0.0)
-    dv = v[:, None, :] - v[None, :, :]
+    rho, omega, grad, dv = _density_sums(x, v, m, h, dim)
     return -np.einsum("j,ija,ijb->iab", m, dv, grad) / (omega * rho)[:, None, None]
 
 

@@ -1,5 +1,7 @@
 """Force, viscosity and energy equation against NumPy; pairwise antisymmetry; drift and kick."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -36,7 +38,7 @@ def force_state(dim, n, seed, precision=Precision.FLOAT64, equal_mass=False, **p
     grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
     grid(state)
     ph = physics(dim)
-    ph = type(ph)(**{**ph.__dict__, **physics_changes})
+    ph = dataclasses.replace(ph, **physics_changes)
     GasForces(model, ph, grid)(state)
     return state, dict(x=x, v=v, m=m, h=h, **fields)
 
@@ -85,7 +87,7 @@ def test_reconstruction_without_the_gradient_array_is_refused():
     grid(state)
     ph = physics(3)
     with pytest.raises(ValueError, match="velocity gradient"):
-        GasForces(model, type(ph)(**{**ph.__dict__, "reconstruct": True}), grid)(state)
+        GasForces(model, dataclasses.replace(ph, reconstruct=True), grid)(state)
 
 
 def test_artificial_conductivity_matches_brute_force_and_conserves_energy():
@@ -125,7 +127,7 @@ def test_linear_velocity_field_feels_no_reconstructed_viscosity(dim):
         grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
         grid(state)
         ph = physics(dim)
-        GasForces(model, type(ph)(**{**ph.__dict__, **changes}), grid)(state)
+        GasForces(model, dataclasses.replace(ph, **changes), grid)(state)
         return state.accel.numpy(), state.du_dt.numpy()
 
     inviscid, du_inviscid = accelerations(alpha=0.0, beta=0.0)
@@ -162,7 +164,7 @@ def test_two_particle_forces_are_exactly_opposite(changes):
     grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
     grid(state)
     ph = physics(3)
-    GasForces(model, type(ph)(**{**ph.__dict__, **changes}), grid)(state)
+    GasForces(model, dataclasses.replace(ph, **changes), grid)(state)
     a = state.accel.numpy()
     assert np.any(a != 0)
     np.testing.assert_array_equal(a[0], -a[1])
