@@ -2,22 +2,26 @@
 
 An infinitely strong shock moves outward at r_s = t/3 (gamma = 5/3); behind it the gas is at
 rest with density rho0 ((gamma+1)/(gamma-1))^d = 16 (2-D), 64 (3-D); ahead of it the
-pressureless inflow has rho0 (1 + v0 t / r)^(d-1). Particles of a square lattice fill the ball
-r < 0.5; with p0 ~ 0 the inflow is ballistic, so its free edge cannot reach the shocked region
-while r_s + v0 t < 0.5 (t < 0.375 / v0), and the corners of the box around it would never
-reach it (a ball needs 1/1.27 (2-D), 1/1.91 (3-D) of the box's particles).
+pressureless inflow has rho0 (1 + v0 t / r)^(d-1). Particles of a square lattice (spacing 1/n,
+symmetric about the centre, none on it) fill the ball r < ``radius``; with p0 ~ 0 the inflow is
+ballistic, so its free edge cannot reach the shocked region while r_s + v0 t < radius, and the
+corners of the box around it would never reach it (a ball needs 1/1.27 (2-D), 1/1.91 (3-D) of
+the box's particles).
 
 The plain Monaghan viscosity heats the converging inflow (every pair approaches); with
 ``reconstruct`` (the default here) it acts on velocities reconstructed to the pair midpoints
 and vanishes in the smooth inflow, which keeps the inflow cold and the shocked entropy right.
 
 Errors: the median density of the particles in 0.3 r_s < r < 0.8 r_s (away from the
-wall-heating dip at the centre and from the smeared front) against the plateau value, and the shock radius (where the binned density last falls
-through the mean of the plateau and the pre-shock density) against t/3.
+wall-heating dip at the centre and from the smeared front) against the plateau value, and the
+shock radius (where the binned density last falls through the mean of the plateau and the
+pre-shock density) against t/3. Measured: once formed, the front leads t/3 by a fixed
+0.5-0.6 dx (first order in dx; the README has the figures).
 """
 
 from __future__ import annotations
 
+import math
 import sys
 from dataclasses import dataclass
 
@@ -36,7 +40,9 @@ class NohParams(GasNumerics):
     v0: float = param(1.0, "inflow speed", "length/time", gt=0.0)
     rho0: float = param(1.0, "initial density", "mass/length^d", gt=0.0)
     p0: float = param(1e-6, "initial pressure (near zero)", "energy/length^d", gt=0.0)
-    n: int = param(100, "lattice points across the ball (spacing 1/n)", ge=8, le=400)
+    n: int = param(100, "lattice spacing 1/n (n points across the ball of radius 0.5)", ge=8,
+                   le=400)
+    radius: float = param(0.5, "radius of the ball of inflowing gas", "length", gt=0.0, le=2.0)
     t_end: float = param(0.3, "end time", "time", gt=0.0)
     reconstruct: bool = param(True, "viscosity on velocities reconstructed linearly to the pair "
                               "midpoint (slope-limited): none in smooth compression")
@@ -106,13 +112,14 @@ class NohReference:
 
 def setup(p: NohParams) -> SceneSetup:
     d = p.dim
-    if p.v0 * p.t_end * (1.0 + 0.5 * (p.gamma - 1.0)) >= 0.5:
-        raise ConfigError("noh: the box edge reaches the shock before t_end "
-                          "(need (1 + (gamma-1)/2) v0 t_end < 0.5)")
+    if p.v0 * p.t_end * (1.0 + 0.5 * (p.gamma - 1.0)) >= p.radius:
+        raise ConfigError("noh: the ball's free edge reaches the shock before t_end "
+                          "(need (1 + (gamma-1)/2) v0 t_end < radius)")
     dx = 1.0 / p.n
-    x = lattice([-0.5] * d, [0.5] * d, dx, d)
+    half = dx * math.ceil(p.radius / dx)  # lattice points at (k + 1/2) dx: none at the centre
+    x = lattice([-half] * d, [half] * d, dx, d)
     r = np.linalg.norm(x, axis=1)
-    x, r = x[r < 0.5], r[r < 0.5]
+    x, r = x[r < p.radius], r[r < p.radius]
     n = len(x)
     v = -p.v0 * x / r[:, None]
     mass = p.rho0 * dx**d
@@ -120,7 +127,7 @@ def setup(p: NohParams) -> SceneSetup:
     ic = InitialConditions(x=x, v=v, u=u, m=np.full(n, mass), h=np.full(n, p.resolved_eta() * dx))
     ref = NohReference(d, p.gamma, p.v0, p.rho0, dx)
     # the flow is inward: a particle beyond the box (plus the free edges' expansion) was flung out
-    domain = free_gas_box(d, p.gamma, p.p0, p.rho0, p.t_end, dx)
+    domain = free_gas_box(d, p.gamma, p.p0, p.rho0, p.t_end, dx, half_width=half)
     return SceneSetup(ic, p.gas_physics(dim=d, gamma=p.gamma), p.t_end, ref, domain=domain)
 
 

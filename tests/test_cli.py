@@ -78,6 +78,14 @@ def test_sedov_rejects_a_shock_leaving_the_box(tmp_path, capsys):
     assert "beyond the box" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("args", [["--set", "radius=0.35"], ["--set", "t_end=0.4"]])
+def test_noh_rejects_a_free_edge_reaching_the_shock(tmp_path, capsys, args):
+    out = tmp_path / "never"
+    assert main(["run", "noh", "--out", str(out), *args]) == 2
+    assert "free edge reaches the shock" in capsys.readouterr().err
+    assert not out.exists()
+
+
 def test_existing_output_is_kept_unless_overwrite(tmp_path, capsys):
     out = tmp_path / "run"
     out.mkdir()

@@ -1,26 +1,63 @@
 """Noh (1987) implosion in 2-D and 3-D against its exact solution (an extreme, infinitely strong
 shock), with the viscosity on reconstructed velocities (the scene's default)."""
 
+import numpy as np
 import pytest
 
+from warpsph.scenes.noh import NohParams, setup
 
-# momentum: round-off of the pair forces summed in each precision (float32 measured 1.1e-9)
-@pytest.mark.parametrize("precision,momentum", [("float64", 1e-12), ("float32", 1e-7)])
-def test_noh_2d(scene_run, precision, momentum):
-    """Both precisions: float32 gives the same plateau and radius to 3 digits."""
-    report, _ = scene_run("noh", precision=precision, outputs=4)
+
+@pytest.mark.parametrize("dim,n,radius", [(2, 33, 0.5), (2, 100, 0.45), (3, 21, 0.5)])
+def test_noh_lattice_is_symmetric_with_no_particle_at_the_centre(dim, n, radius):
+    """An odd n used to put a particle on the centre, where -v0 x / |x| has no direction (it got
+    a unit velocity along round-off's choice)."""
+    initial = setup(NohParams(dim=dim, n=n, radius=radius)).initial
+    r = np.linalg.norm(initial.x, axis=1)
+    assert r.min() > 0.5 / n and r.max() < radius
+    assert np.abs(initial.x.sum(axis=0)).max() < 1e-10  # mirror-symmetric about the centre
+    np.testing.assert_allclose(initial.v, -initial.x / r[:, None], rtol=0, atol=1e-15)
+
+
+def test_noh_2d(scene_run):
+    """100 x 100 (float64): issue 6's plateau criterion."""
+    report, _ = scene_run("noh", precision="float64", outputs=4)
     e, c = report["errors"], report["conservation"]
     assert e["plateau_density_exact"] == 16.0
     # median density in 0.3 r_s < r < 0.8 r_s within 10 % of 16 at 100 x 100 (issue 6; measured
-    # 15.24, 4.8 % low: entropy 5 % above the exact 0.0525 behind the shock)
+    # 15.24, 4.8 % low)
     assert e["plateau_rel_error"] <= 0.10
     assert e["plateau_particles"] > 1000
-    # shock radius measured 0.1051 (+5.1 %): the front is sharp (4 -> 14 within 0.104-0.110) and
-    # sits where mass conservation puts it for a plateau 4.8 % low plus the central
-    # wall-heating dip ((16 / 15.24)^(1/2) = +2.5 % from the plateau alone). Issue 6 asks for
-    # 3 %, which this resolution does not reach; the bound guards the measured value.
+    # shock radius measured 0.1051 (+5.1 %): the front leads by 0.51 dx (see the next test), so
+    # issue 6's 3 % needs r_s >= 17 dx; the bound guards the measured value at r_s = 10 dx
     assert e["shock_radius_rel_error"] <= 0.06
-    assert c["energy_rel_change"] < 1e-3 and c["momentum_rel_error_max"] < momentum
+    assert c["energy_rel_change"] < 1e-3 and c["momentum_rel_error_max"] < 1e-12
+
+
+def test_noh_2d_shock_radius_converges(scene_run):
+    """200 x 200 (float32, 31428 particles, about 3.5 minutes on 2 threads): the shock radius
+    within issue 6's 3 %, and first-order convergence against 100 x 100.
+
+    The front leads t/3 by a fixed 0.5 dx once the shock has formed (0.50 / 0.49 / 0.54 / 0.51 dx
+    at t = 0.10 / 0.15 / 0.25 / 0.30 at n 100; 0.51 dx at n 150, 0.52 at n 200), independent of
+    eta (1.0-1.5), the smoothing function, alpha (0.5-2), the Courant factor, the lattice
+    (square, hexagonal, rings of spacing dx/2) and of starting from the exact solution at
+    t = 0.1 (the lead grows back from 0.13 to 0.5 dx). Gas shocked at r met the inflow density at
+    r + 0.5 dx, so the plateau is 16 - 12 (0.5 dx) / r (measured within 2 % in 0.05 < r < 0.1 at
+    n 100 and 200; denser inside, shocked while the lead was still growing). The relative error
+    is therefore 0.5 dx / r_s: halving dx halves it."""
+    fine, _ = scene_run("noh", ["n=200"], precision="float32", outputs=2)
+    coarse, _ = scene_run("noh", precision="float64", outputs=4)
+    e, c = fine["errors"], fine["conservation"]
+    # measured 0.1026 (+2.6 %); issue 6: shock positions within 3 %
+    assert e["shock_radius_rel_error"] <= 0.03
+    # measured 15.57 (2.7 % low)
+    assert e["plateau_rel_error"] <= 0.10
+    # first order: 5.1 % / 2.6 % = 1.98 measured; a second-order error would give 4, a lead
+    # that is not proportional to dx anything else (the bounds leave 15 % for the bins' noise)
+    ratio = coarse["errors"]["shock_radius_rel_error"] / e["shock_radius_rel_error"]
+    assert 1.7 <= ratio <= 2.3
+    # momentum: round-off of the pair forces summed in float32 (measured 1.1e-9 at n 100)
+    assert c["energy_rel_change"] < 1e-3 and c["momentum_rel_error_max"] < 1e-7
 
 
 def test_noh_2d_plain_viscosity_heats_the_inflow(scene_run):

@@ -43,11 +43,11 @@ def escape_distance(gamma: float, pressure: float, density: float, speed: float,
 
 
 def free_gas_box(dim: int, gamma: float, pressure: float, density: float, t_end: float,
-                 dx: float) -> Domain:
-    """The domain of gas filling the box [-0.5, 0.5]^dim with free edges at rest: the box grown
-    by the edges' expansion by t_end and 4 dx."""
+                 dx: float, half_width: float = 0.5) -> Domain:
+    """The domain of gas filling the box [-half_width, half_width]^dim with free edges at rest:
+    the box grown by the edges' expansion by t_end and 4 dx."""
     margin = escape_distance(gamma, pressure, density, 0.0, t_end) + 4.0 * dx
-    return Domain.around([-0.5] * dim, [0.5] * dim, margin, dim)
+    return Domain.around([-half_width] * dim, [half_width] * dim, margin, dim)
 
 
 def lattice(lower, upper, dx: float, dim: int) -> np.ndarray:
