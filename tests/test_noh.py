@@ -73,11 +73,13 @@ def test_noh_2d_plain_viscosity_heats_the_inflow(scene_run):
 def test_noh_3d_coarse(scene_run):
     """3-D at n = 32 (17256 particles in the ball, about a minute on 2 threads). Issue 6's 10 %
     plateau needs n = 64 (137376 particles, 12 minutes: 57.67, 9.9 % low; see the README); the
-    error falls at first order in 1/n (32 / 48 / 64: 21.5 / 13.5 / 9.9 %), so this coarse run
-    checks the measured values: plateau 50.26 (21.5 % low), radius 0.1089 (+8.9 %; the radius
-    does not converge over n 32 / 48 / 64, 8.9 / 11.0 / 9.2 %: issue 6's 3 % is open). The plain
-    viscosity gives 24.0 here (62 % low): it preheats the inflow to u = 0.03 ahead of the
-    shock, 6 % of the shocked 0.5."""
+    error falls with 1/n (32 / 48 / 64 / 100: 21.5 / 13.5 / 9.9 / 4.2 %), so this coarse run
+    checks the measured values: plateau 50.26 (21.5 % low), radius 0.1089 (+8.9 %). The radius
+    stays at 8-11 % up to n 100 (8.1 %, an hour): the particles' entropies behind the shock
+    scatter by a factor 4 at every n, the hot ones take extra volume and the front leads by a
+    growing 0.3-0.8 dx, so issue 6's 3 % is not reached in 3-D. The plain viscosity gives 24.0
+    here (62 % low): it preheats the inflow to u = 0.03 ahead of the shock, 6 % of the shocked
+    0.5."""
     report, _ = scene_run("noh", ["dim=3", "n=32"], precision="float32", outputs=2)
     e, c = report["errors"], report["conservation"]
     assert e["plateau_density_exact"] == 64.0
