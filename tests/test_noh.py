@@ -73,7 +73,7 @@ def test_noh_2d_plain_viscosity_heats_the_inflow(scene_run):
 def test_noh_3d_coarse(scene_run):
     """3-D at n = 32 (17256 particles in the ball, about a minute on 2 threads). Issue 6's 10 %
     plateau needs n = 64 (137376 particles, 12 minutes: 57.67, 9.9 % low; see the README); the
-    error falls with 1/n (32 / 48 / 64 / 100: 21.5 / 13.5 / 9.9 / 4.2 %), so this coarse run
+    error falls with 1/n (32 / 48 / 64 / 100: 21.5 / 13.6 / 9.9 / 4.2 %), so this coarse run
     checks the measured values: plateau 50.26 (21.5 % low), radius 0.1089 (+8.9 %). The radius
     stays at 8-11 % up to n 100 (8.1 %, an hour): the particles' entropies behind the shock
     scatter by a factor 4 at every n, the hot ones take extra volume and the front leads by a
