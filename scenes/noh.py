@@ -15,8 +15,9 @@ and vanishes in the smooth inflow, which keeps the inflow cold and the shocked e
 Errors: the median density of the particles in 0.3 r_s < r < 0.8 r_s (away from the
 wall-heating dip at the centre and from the smeared front) against the plateau value, and the
 shock radius (where the binned density last falls through the mean of the plateau and the
-pre-shock density) against t/3. Measured: once formed, the front leads t/3 by a fixed
-0.5-0.6 dx (first order in dx; the README has the figures).
+pre-shock density) against t/3. Measured (the README has the figures): in 2-D the front leads
+t/3 by a fixed 0.5 dx once formed (first order in dx); in 3-D the lead grows with r_s / dx up to
+n 100, with the post-shock entropies scattered by a factor 4.
 """
 
 from __future__ import annotations
@@ -98,7 +99,8 @@ class NohReference:
         r = np.linalg.norm(host["x"].astype(np.float64), axis=1)
         r_s = self.shock_speed() * t
         rs = np.linspace(1e-3, 0.5, 2000)
-        exact = np.where(rs < r_s, self.plateau(), self.rho0 * (1.0 + self.v0 * t / rs) ** (self.dim - 1))
+        inflow = self.rho0 * (1.0 + self.v0 * t / rs) ** (self.dim - 1)
+        exact = np.where(rs < r_s, self.plateau(), inflow)
         fig, ax = plt.subplots(figsize=(8, 5))
         ax.plot(r, host["rho"], ",", color="tab:blue", alpha=0.4, label="particles")
         ax.plot(rs, exact, "k-", lw=1.2, label="Noh (1987)")

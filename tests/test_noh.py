@@ -19,7 +19,7 @@ def test_noh_lattice_is_symmetric_with_no_particle_at_the_centre(dim, n, radius)
 
 
 def test_noh_2d(scene_run):
-    """100 x 100 (float64): issue 6's plateau criterion."""
+    """100 x 100 (float64; float32 runs at 200 x 200 below): issue 6's plateau criterion."""
     report, _ = scene_run("noh", precision="float64", outputs=4)
     e, c = report["errors"], report["conservation"]
     assert e["plateau_density_exact"] == 16.0
@@ -39,12 +39,12 @@ def test_noh_2d_shock_radius_converges(scene_run):
 
     The front leads t/3 by a fixed 0.5 dx once the shock has formed (0.50 / 0.49 / 0.54 / 0.51 dx
     at t = 0.10 / 0.15 / 0.25 / 0.30 at n 100; 0.51 dx at n 150, 0.52 at n 200), independent of
-    eta (1.0-1.5), the smoothing function, alpha (0.5-2), the Courant factor, the lattice
-    (square, hexagonal, rings of spacing dx/2) and of starting from the exact solution at
-    t = 0.1 (the lead grows back from 0.13 to 0.5 dx). Gas shocked at r met the inflow density at
-    r + 0.5 dx, so the plateau is 16 - 12 (0.5 dx) / r (measured within 2 % in 0.05 < r < 0.1 at
-    n 100 and 200; denser inside, shocked while the lead was still growing). The relative error
-    is therefore 0.5 dx / r_s: halving dx halves it."""
+    eta (1.0-1.5), the smoothing function (cubic, quintic), alpha (0.5-2), the Courant factor
+    (0.15-0.3), the lattice (square, hexagonal, rings of spacing dx/2) and of starting from the
+    exact solution at t = 0.1 (the lead grows back from 0.13 to 0.5 dx). Gas shocked at r met
+    the inflow density at r + 0.5 dx, so the plateau is 16 - 12 (0.5 dx) / r (measured within
+    2 % in 0.05 < r < 0.1 at n 100 and 200; denser inside, shocked while the lead was still
+    growing). The relative error is therefore 0.5 dx / r_s: halving dx halves it."""
     fine, _ = scene_run("noh", ["n=200"], precision="float32", outputs=2)
     coarse, _ = scene_run("noh", precision="float64", outputs=4)
     e, c = fine["errors"], fine["conservation"]
@@ -52,8 +52,8 @@ def test_noh_2d_shock_radius_converges(scene_run):
     assert e["shock_radius_rel_error"] <= 0.03
     # measured 15.57 (2.7 % low)
     assert e["plateau_rel_error"] <= 0.10
-    # first order: 5.1 % / 2.6 % = 1.98 measured; a second-order error would give 4, a lead
-    # that is not proportional to dx anything else (the bounds leave 15 % for the bins' noise)
+    # first order: 5.1 % / 2.6 % = 1.98 measured; a second-order error would give 4 and an
+    # error that does not fall with dx 1 (the bounds leave 15 % for the bins' noise)
     ratio = coarse["errors"]["shock_radius_rel_error"] / e["shock_radius_rel_error"]
     assert 1.7 <= ratio <= 2.3
     # momentum: round-off of the pair forces summed in float32 (measured 1.1e-9 at n 100)
