@@ -119,9 +119,9 @@ class Simulation:
         threads = available_cores() if options.threads is None else options.threads
         self.model = Model(dim=setup.physics.dim, n=len(ic.m), precision=options.precision,
                            device=options.device, n_fluid=ic.n_fluid, threads=threads)
-        self.state = State.from_initial(self.model, ic, velocity_gradient=getattr(
-            setup.physics, "reconstruct", False))
         self.scheme: Scheme = build_scheme(setup.physics, self.model)
+        self.state = State.from_initial(self.model, ic,
+                                        velocity_gradient=self.scheme.uses_velocity_gradient)
         self.frames = FrameWriter(self.out_dir)
         self.diagnostics = Diagnostics(self.out_dir / "diagnostics.csv")
         self.snapshots_dir = self.out_dir / "snapshots"

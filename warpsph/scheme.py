@@ -91,6 +91,12 @@ class Scheme:
     #: (host arrays, n_fluid) -> (internal, potential) energy of the fluid
     energies: Callable = gas_energies
 
+    @property
+    def uses_velocity_gradient(self) -> bool:
+        """Whether a stage reads or writes State.grad_v (allocated only then): the stages say
+        so with a ``uses_velocity_gradient`` attribute."""
+        return any(getattr(s, "uses_velocity_gradient", False) for s in self.derivatives)
+
     def stage_lines(self) -> list[str]:
         """Every stage of one step, in execution order, for ``warpsph show``."""
         lines = [self.integrator.describe_drift(first=True)]

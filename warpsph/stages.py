@@ -49,8 +49,10 @@ class AdaptiveSummationDensity:
     def __init__(self, model: Model, physics, grid: BuildNeighbourGrid):
         self.model = model
         self.grid = grid.grid
+        #: sums State.grad_v (for a reconstructed viscosity) instead of div v and curl v alone
+        self.uses_velocity_gradient = physics.reconstruct
         self.kernel = density_kernel(physics.smoothing, model.dim, model.scalar,
-                                     gradient=physics.reconstruct)
+                                     gradient=self.uses_velocity_gradient)
         p = density_struct(model.scalar)()
         p.eta = model.scalar(physics.eta)
         p.tolerance = model.scalar(physics.h_tolerance)
@@ -65,10 +67,11 @@ class AdaptiveSummationDensity:
         ph = self.physics
         return (f"summation density, h = {ph.eta} (m/rho)^(1/d) by Newton iteration "
                 f"(tolerance {ph.h_tolerance}, at most {ph.h_max_iterations} passes), grad-h Omega, "
-                + ("velocity gradient (div v, curl v)" if ph.reconstruct else "div v, curl v"))
+                + ("velocity gradient (div v, curl v)" if self.uses_velocity_gradient
+                   else "div v, curl v"))
 
     def __call__(self, state: State) -> None:
-        if self.physics.reconstruct:
+        if self.uses_velocity_gradient:
             require_velocity_gradient(state, self.model)
         # h_reach is the kernel's one scatter (a running maximum): one buffer per thread
         reach = [state.h_reach, *self.reach_buffers]
@@ -125,6 +128,7 @@ class PairForces:
         self.density_field = density_field  # rho (summation) or rho_pred (continuity)
         self.reach_field = reach_field  # h_reach (adaptive h) or h (fixed, uniform h)
         self.reconstruct = getattr(physics, "reconstruct", False)
+        self.uses_velocity_gradient = self.reconstruct  # reads State.grad_v
         self.conduction = getattr(physics, "conduction", 0.0)
         self.kernel = gas_force_kernel(physics.smoothing, model.dim, model.scalar,
                                        getattr(physics, "balsara", False), energy, self.reconstruct,
@@ -153,7 +157,7 @@ class PairForces:
                 f"beta = {ph.beta:g}")
 
     def __call__(self, state: State) -> None:
-        if self.reconstruct:
+        if self.uses_velocity_gradient:
             require_velocity_gradient(state, self.model)
         rho = getattr(state, self.density_field)
         reach = getattr(state, self.reach_field)

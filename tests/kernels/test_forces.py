@@ -7,6 +7,7 @@ import pytest
 
 from warpsph.config import Precision, SmoothingKind
 from warpsph.integrator import Leapfrog, TimeStepControl
+from warpsph.scheme import build_scheme
 from warpsph.stages import BuildNeighbourGrid, GasForces
 from warpsph.state import InitialConditions, Model, State
 
@@ -88,6 +89,14 @@ def test_reconstruction_without_the_gradient_array_is_refused():
     ph = physics(3)
     with pytest.raises(ValueError, match="velocity gradient"):
         GasForces(model, dataclasses.replace(ph, reconstruct=True), grid)(state)
+
+
+def test_only_a_reconstructing_scheme_asks_for_the_velocity_gradient():
+    """The run allocates State.grad_v (36 B per particle in float32) from this answer."""
+    model = Model(3, 50, Precision.FLOAT64, "cpu")
+    ph = physics(3)
+    assert not build_scheme(ph, model).uses_velocity_gradient
+    assert build_scheme(dataclasses.replace(ph, reconstruct=True), model).uses_velocity_gradient
 
 
 def test_artificial_conductivity_matches_brute_force_and_conserves_energy():
