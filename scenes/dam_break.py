@@ -21,6 +21,7 @@ from warpsph.config import ConfigError, param
 from warpsph.exact.experiments import martin_moyce_front
 from warpsph.geometry import lattice, tank_domain, tank_walls
 from warpsph.scene import Scene, SceneSetup, WaterNumerics, script_main, water_initial
+from warpsph.units import SI
 
 
 @dataclass(frozen=True)
@@ -155,6 +156,7 @@ SCENE = Scene(
     summary="collapse of a water column (2-D or 3-D) against Martin & Moyce (1952)",
     parameters=DamBreakParams,
     setup=setup,
+    units=SI,
 )
 
 if __name__ == "__main__":

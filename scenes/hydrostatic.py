@@ -16,6 +16,7 @@ import numpy as np
 from warpsph.config import ConfigError, param
 from warpsph.geometry import lattice, tank_domain, tank_walls
 from warpsph.scene import Scene, SceneSetup, WaterNumerics, script_main, water_initial
+from warpsph.units import SI
 
 
 @dataclass(frozen=True)
@@ -104,6 +105,7 @@ SCENE = Scene(
     summary="still water in a tank under gravity: hydrostatic pressure, no motion",
     parameters=HydrostaticParams,
     setup=setup,
+    units=SI,
 )
 
 if __name__ == "__main__":

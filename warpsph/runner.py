@@ -388,6 +388,8 @@ def write_config(out_dir: Path, scene: Scene, params, setup: SceneSetup, options
         "physics": to_jsonable(setup.physics),
         "run": to_jsonable(options),
         "t_end": setup.t_end,
+        "dimension": setup.physics.dim,
+        "units": to_jsonable(scene.units),
         "scheme": scheme_lines,
         "versions": {"warpsph": __version__, "warp": wp.config.version, "numpy": np.__version__,
                      "python": sys.version.split()[0]},

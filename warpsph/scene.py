@@ -22,6 +22,7 @@ from .geometry import Domain
 from .config import ConfigError, SmoothingKind, param
 from .scheme import GasPhysics, WeaklyCompressiblePhysics
 from .state import InitialConditions
+from .units import CODE, Units
 
 BUILTIN = {
     "shock-tube": "warpsph.scenes.shock_tube",
@@ -62,6 +63,7 @@ class Scene:
     summary: str
     parameters: type  # frozen dataclass with a default for every field
     setup: Callable[[Any], SceneSetup]
+    units: Units = CODE  # the base units of its parameters and outputs
 
     def defaults(self):
         return self.parameters()
