@@ -1,6 +1,7 @@
 """The command line: list, show, run with --set, and every input error path."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -57,6 +58,8 @@ def test_run_with_overrides_writes_resolved_config(tmp_path, capsys):
     (["--outputs", "0"], "--outputs 0"),
     (["--precision", "float16"], "invalid choice"),
     (["--threads", "0"], "--threads 0: must be at least 1"),
+    (["--threads", "999"], "--threads 999: this process may run on"),
+    (["--set", "n_left=10000000000"], "do not fit in memory (Unable to allocate"),
     (["--set", "x0=2000", "--set", "x_min=1999.5", "--set", "x_max=2000.5"],
      "float32 resolves positions near |x| = 2001 only to 0.082 h_min (limit 0.002)"),
 ])
@@ -86,15 +89,15 @@ def test_noh_rejects_a_free_edge_reaching_the_shock(tmp_path, capsys, args):
     assert not out.exists()
 
 
-def test_existing_output_is_kept_unless_overwrite(tmp_path, capsys):
+def test_a_users_directory_is_kept_with_or_without_overwrite(tmp_path, capsys):
     out = tmp_path / "run"
     out.mkdir()
     (out / "precious.txt").write_text("keep me")
     assert main(["run", "shock-tube", "--out", str(out), *SMALL_TUBE]) == 2
     assert "not empty" in capsys.readouterr().err
-    assert (out / "precious.txt").read_text() == "keep me"
-    assert main(["run", "shock-tube", "--out", str(out), "--overwrite", *SMALL_TUBE]) == 0
-    assert not (out / "precious.txt").exists() and (out / "report.json").exists()
+    assert main(["run", "shock-tube", "--out", str(out), "--overwrite", *SMALL_TUBE]) == 2
+    assert "not a warpsph output directory" in capsys.readouterr().err
+    assert os.listdir(out) == ["precious.txt"] and (out / "precious.txt").read_text() == "keep me"
 
 
 def test_scene_script_runs_by_path(tmp_path):
@@ -136,4 +139,55 @@ def test_dam_break_bad_input(tmp_path, capsys, args, message):
     assert main(["run", "dam-break", "--out", str(out), *args]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err, err
+    assert not out.exists()
+
+
+def test_quiet_keeps_the_summary_and_silent_prints_nothing(tmp_path, capsys):
+    tube = [a for a in SMALL_TUBE if a != "--quiet"]
+    assert main(["run", "shock-tube", "--out", str(tmp_path / "q"), *tube, "--quiet"]) == 0
+    out, err = capsys.readouterr()
+    assert "shock-tube: completed" in out and "l1_density" in out and err == ""
+    assert main(["run", "shock-tube", "--out", str(tmp_path / "s"), *tube, "--silent"]) == 0
+    assert capsys.readouterr() == ("", "")
+
+
+def test_a_cpu_run_prints_no_cuda_driver_warning(tmp_path):
+    """Warp's native "could not load the CUDA driver" line means nothing when the CPU was
+    asked for; the run's own output is all that is left on stderr (none with --quiet)."""
+    proc = subprocess.run([sys.executable, "-m", "warpsph", "run", "shock-tube", "--out",
+                           str(tmp_path / "run"), *SMALL_TUBE], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+    assert "completed" in proc.stdout
+
+
+SCRIPT = """
+from dataclasses import dataclass
+from warpsph import Scene
+
+
+@dataclass(frozen=True)
+class Params:
+    n: int = 3
+
+
+def setup(p):
+    return 1 / (p.n - 3)
+
+
+SCENE = Scene("mine", "a scene whose setup divides by zero", Params, setup)
+"""
+
+
+def test_an_error_inside_a_scene_scripts_setup_is_one_line_with_file_and_line(tmp_path, capsys):
+    script = tmp_path / "my_scene.py"
+    script.write_text(SCRIPT)
+    out = tmp_path / "never"
+    assert main(["run", str(script), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{script}:12: in setup(): ZeroDivisionError" in err, err
+    assert main(["run", str(script), "--out", str(out), "--debug"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("Traceback") and "return 1 / (p.n - 3)" in err
+    assert err.splitlines()[-1].startswith("warpsph: error: scene script")
     assert not out.exists()

@@ -8,7 +8,6 @@ import pytest
 
 from warpsph.cli import main
 from warpsph.plot import plot_run
-from warpsph.runner import Progress
 
 FRAMES = 4
 
@@ -71,19 +70,3 @@ def test_comparison_plots(blast, scene_run):
         path = plot_run(run)
         image = iio.imread(path)
         assert image.shape[0] > 300 and image[..., :3].std() > 10
-
-
-def test_progress_bar_on_a_terminal_and_lines_otherwise():
-    class Terminal(io.StringIO):
-        def isatty(self):
-            return True
-
-    tty, log, quiet = Terminal(), io.StringIO(), io.StringIO()
-    for stream, is_quiet in ((tty, False), (log, False), (quiet, True)):
-        progress = Progress(is_quiet, t_end=1.0, stream=stream, every_s=0.0)
-        progress(10, 0.5, 0.01, "cfl")
-        progress(20, 1.0, 0.01, "output", force=True)
-    assert tty.getvalue().startswith("\r[###############...............] t = 0.5 / 1")
-    assert "steps/s" in tty.getvalue() and tty.getvalue().endswith("\n")
-    assert log.getvalue().count("\n") == 2 and "\r" not in log.getvalue()
-    assert quiet.getvalue() == ""

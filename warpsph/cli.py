@@ -7,9 +7,12 @@ input errors (reported on one line, before anything is written).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import datetime
-import shutil
+import os
 import sys
+import tempfile
+import traceback
 from pathlib import Path
 
 from .config import ConfigError, Precision, RunOptions, apply_overrides, describe, validate
@@ -24,11 +27,15 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="warpsph", description="SPH on NVIDIA Warp")
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true",
+                        help="show the full traceback of an input error")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    sub.add_parser("list", help="built-in scenes, one line each")
-    show = sub.add_parser("show", help="parameters, defaults, units and stages of a scene")
+    sub.add_parser("list", help="built-in scenes, one line each", parents=[common])
+    show = sub.add_parser("show", help="parameters, defaults, units and stages of a scene",
+                          parents=[common])
     show.add_argument("scene")
-    run = sub.add_parser("run", help="run a scene")
+    run = sub.add_parser("run", help="run a scene", parents=[common])
     run.add_argument("scene", help="built-in scene name or path of a scene script")
     run.add_argument("--out", type=Path, help="output directory (default runs/<scene>-<time>)")
     run.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
@@ -37,21 +44,26 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--precision", choices=[p.value for p in Precision], default="float32")
     run.add_argument("--outputs", type=int, default=20,
                      help="frames/snapshots at K+1 evenly spaced times (default 20)")
-    run.add_argument("--overwrite", action="store_true", help="replace a non-empty --out")
+    run.add_argument("--overwrite", action="store_true",
+                     help="replace the outputs of an earlier warpsph run in --out")
     run.add_argument("--render", action="store_true",
                      help="render PNGs of every frame and a movie at the end")
-    run.add_argument("--quiet", action="store_true", help="no progress lines")
+    run.add_argument("--quiet", action="store_true", help="no progress, only the final summary")
+    run.add_argument("--silent", action="store_true", help="nothing on stdout (errors still on stderr)")
     run.add_argument("--threads", type=int, help="CPU threads (default: every available core)")
     run.add_argument("--restart", type=Path, metavar="SNAPSHOT",
                      help="continue from a snapshot of an earlier run with the same parameters")
-    render = sub.add_parser("render", help="render a run's frames off-screen to PNG")
+    render = sub.add_parser("render", help="render a run's frames off-screen to PNG",
+                            parents=[common])
     render.add_argument("run_dir", type=Path)
     render.add_argument("--field", default="density")
     render.add_argument("--every", type=int, default=1, help="every K-th frame (and the last)")
     render.add_argument("--movie", action="store_true", help="also write an mp4 (or GIF)")
-    plot = sub.add_parser("plot", help="the comparison plot of a finished run against its reference")
+    plot = sub.add_parser("plot", help="the comparison plot of a finished run against its reference",
+                          parents=[common])
     plot.add_argument("run_dir", type=Path)
-    study = sub.add_parser("study", help="run a scene over several values of one parameter")
+    study = sub.add_parser("study", help="run a scene over several values of one parameter",
+                           parents=[common])
     study.add_argument("scene")
     study.add_argument("--vary", required=True, metavar="NAME=V1,V2,...")
     study.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE")
@@ -82,13 +94,42 @@ def cmd_list(args) -> int:
     return EXIT_OK
 
 
-def _init_warp():
+#: what Warp's native code prints on a machine without the CUDA driver
+CUDA_DRIVER_WARNING = "Could not find or load the NVIDIA CUDA driver"
+
+
+@contextlib.contextmanager
+def _native_stderr_without(text: str):
+    """Run the block with the process's stderr (file descriptor 2, where native code writes)
+    captured; afterwards pass on every captured line that does not contain ``text``."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as captured:
+        os.dup2(captured.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            captured.seek(0)
+            for line in captured.read().decode(errors="replace").splitlines(keepends=True):
+                if text not in line:
+                    sys.stderr.write(line)
+            sys.stderr.flush()
+
+
+def _init_warp(device: str = "cpu"):
     """Import and initialise Warp without its banner and module-load lines (imported lazily:
-    ``warpsph list`` does not need it)."""
+    ``warpsph list`` does not need it). Warp's warning that it found no CUDA driver is dropped
+    when the CPU was asked for (it means nothing there) and kept when a GPU was."""
     import warp as wp
 
     wp.config.log_level = wp.LOG_WARNING
-    wp.init()
+    if device == "cpu":
+        with _native_stderr_without(CUDA_DRIVER_WARNING):
+            wp.init()
+    else:
+        wp.init()
     return wp
 
 
@@ -100,7 +141,7 @@ def cmd_show(args) -> int:
     print(f"{scene.name}: {scene.summary}\n\nparameters (override with --set NAME=VALUE):")
     for name, value, unit, doc in describe(params):
         print(f"  {name:18s} {value:>14s}  {unit:16s} {doc}")
-    setup = scene.setup(params)
+    setup = scene.build(params)
     model = Model(setup.physics.dim, len(setup.initial.m), Precision.FLOAT32, "cpu",
                   n_fluid=setup.initial.n_fluid)
     _init_warp()
@@ -110,23 +151,10 @@ def cmd_show(args) -> int:
     return EXIT_OK
 
 
-def _prepare_out_dir(out: Path | None, scene_name: str, overwrite: bool) -> Path:
+def _default_out(out: Path | None, name: str) -> Path:
+    """``--out``, or ``runs/<name>-<time>``."""
     if out is None:
-        stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-        out = Path("runs") / f"{scene_name}-{stamp}"
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {out}: exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()):
-        if not overwrite:
-            raise ConfigError(f"--out {out}: directory is not empty (use --overwrite to replace it)")
-        shutil.rmtree(out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".warpsph-write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as err:
-        raise ConfigError(f"--out {out}: cannot write there ({err.strerror or err})") from None
+        return Path("runs") / f"{name}-{datetime.datetime.now().strftime('%Y%m%d-%H%M%S')}"
     return out
 
 
@@ -136,25 +164,24 @@ def cmd_run(args) -> int:
         raise ConfigError(f"--outputs {args.outputs}: must be at least 1")
     if not (args.device == "cpu" or args.device.startswith("cuda")):
         raise ConfigError(f"--device {args.device}: expected cpu or cuda:N")
-    setup = scene.setup(params)  # cross-parameter checks happen here, before any output
+    setup = scene.build(params)  # cross-parameter checks happen here, before any output
     if args.restart is not None:
         _check_restart(args.restart, scene.name, len(setup.initial.m))
     options = RunOptions(device=args.device, precision=Precision(args.precision),
-                         outputs=args.outputs, quiet=args.quiet, threads=args.threads)
-    wp = _init_warp()
+                         outputs=args.outputs, quiet=args.quiet or args.silent,
+                         threads=args.threads)
+    wp = _init_warp(args.device)
     try:
         wp.get_device(args.device)
     except Exception:
         raise ConfigError(f"--device {args.device}: not available on this machine") from None
-    from .runner import check_options, check_precision, run_scene
+    from .runner import run_scene
 
-    check_options(options)
-    check_precision(setup, options)
-    out = _prepare_out_dir(args.out, scene.name, args.overwrite)
-
-    result = run_scene(scene, params, options, out, setup=setup, restart=args.restart)
+    out = _default_out(args.out, scene.name)
+    result = run_scene(scene, params, options, out, setup=setup, restart=args.restart,
+                       overwrite=args.overwrite)
     rep = result.report
-    if not args.quiet:
+    if not args.silent:
         print(f"{scene.name}: {result.status}, {rep['n_particles']} particles, {rep['steps']} steps, "
               f"stepping {rep['stepping_time_s']:.2f} s, set-up {rep['setup_time_s']:.2f} s -> {out}")
         for key, value in rep["errors"].items():
@@ -167,10 +194,10 @@ def cmd_run(args) -> int:
         from .plot import plot_run
 
         path = plot_run(out)
-        if not args.quiet:
+        if not args.silent:
             print(f"  comparison plot -> {path}")
     if args.render:
-        _render(out, "density", 1, movie=True, quiet=args.quiet)
+        _render(out, "density", 1, movie=True, quiet=args.silent)
     return EXIT_OK
 
 
@@ -234,11 +261,13 @@ def cmd_study(args) -> int:
     plan = plan_study(scene, args.sets, name, values)
     if args.repeat < 1:
         raise ConfigError(f"--repeat {args.repeat}: must be at least 1")
-    _init_warp()
+    _init_warp(args.device)
     options = RunOptions(device=args.device, precision=Precision(args.precision), quiet=True,
                          threads=args.threads)
     check_options(options)
-    out = _prepare_out_dir(args.out, f"study-{scene.name}", args.overwrite)
+    from .io.outdir import prepare_output_dir
+
+    out = prepare_output_dir(_default_out(args.out, f"study-{scene.name}"), args.overwrite)
     say = (lambda *a: None) if args.quiet else print
     rows = run_study(plan, options, out, args.repeat, progress=say)
     summary = write_study(rows, name, out, scene, args.precision)
@@ -248,12 +277,15 @@ def cmd_study(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     try:
         args = _parser().parse_args(argv)
         return {"list": cmd_list, "show": cmd_show, "run": cmd_run, "render": cmd_render,
                 "plot": cmd_plot, "study": cmd_study}[
             args.command](args)
     except ConfigError as err:
+        if "--debug" in argv and err.__cause__ is not None:
+            traceback.print_exception(err.__cause__, file=sys.stderr)
         print(f"warpsph: error: {err}", file=sys.stderr)
         return EXIT_USAGE
 

@@ -31,7 +31,7 @@ def load_run(run_dir: Path):
     scene = load_scene(config["scene"])
     params = apply_overrides(scene.defaults(),
                              [_assignment(k, v) for k, v in config["parameters"].items()])
-    setup = scene.setup(params)
+    setup = scene.build(params)
     last = sorted((run_dir / "snapshots").glob("snapshot_*.h5"))[-1]
     header, groups = read_snapshot(last)
     fields = {key: [] for key in DATASETS.values()}

@@ -16,12 +16,14 @@ import warp as wp
 from . import __version__
 from .config import ConfigError, Precision, RunOptions, to_jsonable
 from .io import write_json
+from .io.outdir import prepare_output_dir
 from .io.report import Diagnostics, DiagnosticsRow, write_rows
 from .io.snapshot import DATASETS, GROUPS, RESTART, read_snapshot, write_snapshot
 from .io.vtk import FrameWriter
 from .launch import available_cores
 from .kernels.smoothing import SUPPORT
 from .neighbours import cell_order
+from .progress import Progress
 from .scene import Scene, SceneSetup
 from .scheme import Scheme, build_scheme
 from .stages import SimulationError
@@ -36,38 +38,6 @@ class RunResult:
     @property
     def ok(self) -> bool:
         return self.status == "completed"
-
-
-class Progress:
-    """A progress bar on a terminal, plain log lines every few seconds otherwise; silent if quiet.
-
-    Both show simulated time, steps, steps per second and the time left (extrapolated from the
-    simulated time per wall second so far)."""
-
-    def __init__(self, quiet: bool, t_end: float, stream=None, every_s: float | None = None):
-        self.stream = sys.stderr if stream is None else stream
-        self.quiet, self.t_end = quiet, t_end
-        self.bar = hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.every_s = every_s if every_s is not None else (0.2 if self.bar else 5.0)
-        self.start = self.last = time.perf_counter()
-
-    def __call__(self, step: int, t: float, dt: float, limiter: str, force: bool = False) -> None:
-        now = time.perf_counter()
-        if self.quiet or (not force and now - self.last < self.every_s):
-            return
-        self.last = now
-        elapsed = max(now - self.start, 1e-9)
-        rate = step / elapsed
-        left = (self.t_end - t) / t * elapsed if t > 0 else float("nan")
-        status = (f"t = {t:.5g} / {self.t_end:.5g}  step {step}  dt = {dt:.3g} ({limiter})  "
-                  f"{rate:.1f} steps/s  ~{left:.0f} s left")
-        if self.bar:
-            done = int(30 * min(t / self.t_end, 1.0))
-            end = "\n" if force else ""
-            self.stream.write(f"\r[{'#' * done}{'.' * (30 - done)}] {status}\033[K{end}")
-        else:
-            self.stream.write(status + "\n")
-        self.stream.flush()
 
 
 #: relative growth of the total energy that stops a run (normal runs: below 1e-3)
@@ -97,8 +67,13 @@ def float32_resolution_message(x: np.ndarray, h: np.ndarray) -> str:
 
 def check_options(options: RunOptions) -> None:
     """Refuse, before anything is written, run options that cannot work."""
-    if options.threads is not None and options.threads < 1:
-        raise ConfigError(f"--threads {options.threads}: must be at least 1")
+    if options.threads is not None:
+        if options.threads < 1:
+            raise ConfigError(f"--threads {options.threads}: must be at least 1")
+        if options.threads > available_cores():
+            raise ConfigError(f"--threads {options.threads}: this process may run on "
+                              f"{available_cores()} cores (more threads would only compete "
+                              "for them)")
 
 
 def check_precision(setup: SceneSetup, options: RunOptions) -> None:
@@ -311,6 +286,7 @@ class Simulation:
                 step, t, next_output = self.resume
                 self.refresh()
                 setup_time = time.perf_counter() - wall_start
+            progress = Progress(self.options.quiet, t_end, t_start=t)
             step_start = time.perf_counter()
             while next_output < len(times):
                 dt, limiter = integrator.control(self.state)
@@ -398,14 +374,15 @@ def write_config(out_dir: Path, scene: Scene, params, setup: SceneSetup, options
 
 
 def run_scene(scene: Scene, params, options: RunOptions, out_dir: Path,
-              setup: SceneSetup | None = None, restart: Path | None = None) -> RunResult:
-    """Set up and run ``scene`` with ``params``, writing every output into ``out_dir``;
-    with ``restart``, continue from that snapshot of an earlier run of the same parameters."""
-    setup = scene.setup(params) if setup is None else setup
+              setup: SceneSetup | None = None, restart: Path | None = None,
+              overwrite: bool = False) -> RunResult:
+    """Set up and run ``scene`` with ``params``, writing every output into ``out_dir`` (new,
+    empty, or with ``overwrite`` an earlier run's: see :mod:`warpsph.io.outdir`); with
+    ``restart``, continue from that snapshot of an earlier run of the same parameters."""
+    setup = scene.build(params) if setup is None else setup
     check_options(options)
     check_precision(setup, options)
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = prepare_output_dir(Path(out_dir), overwrite)
     sim = Simulation(scene, params, setup, options, out_dir)
     if restart is not None:
         sim.restore(restart)

@@ -6,9 +6,10 @@ other Python file defining ``SCENE`` can be run by path.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
-import math
 import importlib.util
+import math
 import sys
 import traceback
 from dataclasses import dataclass
@@ -64,9 +65,27 @@ class Scene:
     parameters: type  # frozen dataclass with a default for every field
     setup: Callable[[Any], SceneSetup]
     units: Units = CODE  # the base units of its parameters and outputs
+    script: Path | None = None  # the file of a scene given by path (set by load_scene)
 
     def defaults(self):
         return self.parameters()
+
+    def build(self, params) -> SceneSetup:
+        """``setup(params)``, with its failures as one-line ConfigErrors: a scene that needs more
+        memory than there is, and any error raised inside a user's scene script (with the
+        script's file and line; ``--debug`` shows the traceback)."""
+        try:
+            return self.setup(params)
+        except ConfigError:
+            raise
+        except MemoryError as err:
+            raise ConfigError(f"{self.name}: the particles of these parameters do not fit in "
+                              f"memory ({err})") from err
+        except Exception as err:
+            if self.script is None:
+                raise  # a bug in a built-in scene: the traceback is the report
+            raise ConfigError(f"scene script {_where(err, self.script)}: in setup(): "
+                              f"{type(err).__name__}: {err}") from err
 
 
 @dataclass(frozen=True)
@@ -185,8 +204,8 @@ def load_scene(name: str) -> Scene:
         try:
             spec.loader.exec_module(module)
         except Exception as err:  # a broken scene script: say where, in one line
-            raise ConfigError(f"scene script {_where(err, path)}: {type(err).__name__}: {err}") from None
+            raise ConfigError(f"scene script {_where(err, path)}: {type(err).__name__}: {err}") from err
     scene = getattr(module, "SCENE", None)
     if not isinstance(scene, Scene):
         raise ConfigError(f"{name}: the module defines no SCENE = Scene(...)")
-    return scene
+    return scene if name in BUILTIN else dataclasses.replace(scene, script=Path(name))

@@ -60,7 +60,7 @@ class StudyPlan:
 def plan_study(scene: Scene, base_sets: list[str], name: str, values: list[str]) -> StudyPlan:
     """Check every value (type, range, consistency) before anything runs or is written."""
     params = [apply_overrides(scene.defaults(), [*base_sets, f"{name}={v}"]) for v in values]
-    return StudyPlan(scene, name, values, params, [scene.setup(p) for p in params])
+    return StudyPlan(scene, name, values, params, [scene.build(p) for p in params])
 
 
 def run_study(plan: StudyPlan, options: RunOptions, out_dir: Path, repeat: int = 1,
