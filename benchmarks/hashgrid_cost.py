@@ -19,7 +19,7 @@ import warp as wp
 
 from throughput import best_of, bench_setup, jittered_lattice, measure, run_c
 from warpsph.config import Precision
-from warpsph.neighbours import cell_order
+from warpsph.ordering import cell_order
 
 
 @wp.kernel(enable_backward=False)

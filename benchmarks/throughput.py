@@ -27,11 +27,12 @@ import warp as wp
 
 from warpsph.config import Precision, RunOptions, SmoothingKind
 from warpsph.launch import available_cores
-from warpsph.neighbours import cell_order
+from warpsph.ordering import cell_order
+from warpsph.particles import InitialConditions, Model
 from warpsph.runner import Simulation
 from warpsph.scene import Scene, SceneSetup
-from warpsph.scheme import GasPhysics, build_scheme
-from warpsph.state import InitialConditions, Model, State
+from warpsph.schemes import build_scheme
+from warpsph.schemes.gas import GasPhysics
 
 BENCH_SCENE = Scene("benchmark", "the C yardstick's particles", parameters=type(None),
                     setup=lambda params: None)
@@ -84,8 +85,8 @@ def bench_setup(n1: int, shuffle: bool = False) -> SceneSetup:
         x, v = x[order], v[order]
     ic = InitialConditions(x=x, v=v, u=np.ones(n), m=np.full(n, 1.0 / n), h=np.full(n, 1.15 * dx))
     physics = GasPhysics(dim=3, gamma=1.4, smoothing=SmoothingKind.CUBIC_SPLINE, eta=1.15,
-                         alpha=1.0, beta=2.0, balsara=False, cfl=0.3, force_factor=0.25,
-                         h_tolerance=1e-2, h_max_iterations=30)
+                         alpha=1.0, beta=2.0, balsara=False, reconstruct=False, conduction=0.0,
+                         cfl=0.3, force_factor=0.25, h_tolerance=1e-2, h_max_iterations=30)
     return SceneSetup(ic, physics, t_end=1.0)
 
 
@@ -94,10 +95,10 @@ def measure(setup: SceneSetup, precision: Precision, repeat: int, threads: int =
     DKD step (no guard, diagnostics or output), on ``threads`` threads."""
     n = len(setup.initial.m)
     model = Model(3, n, precision, "cpu", threads=threads)
-    state = State.from_initial(model, setup.initial)
     scheme = build_scheme(setup.physics, model)
-    grid, density, eos, forces = scheme.derivatives
-    for stage in scheme.derivatives:  # compile and converge h once
+    state = scheme.allocate(setup.initial)
+    grid, density, eos, forces = scheme.stages
+    for stage in scheme.stages:  # compile and converge h once
         stage(state)
     build_s = best_of(lambda: grid(state), repeat)
     density_s = best_of(lambda: density(state), repeat)
@@ -105,11 +106,9 @@ def measure(setup: SceneSetup, precision: Precision, repeat: int, threads: int =
     eos(state)
     force_s = best_of(lambda: forces(state), repeat)
     counts = count_pairs(state, model, grid)
-    integrator = scheme.integrator
-    dt, _ = integrator.control(state)
-    step_s = best_of(lambda: integrator.step(state, dt, lambda: [s(state) for s in scheme.derivatives]),
-                     repeat)
-    nbytes = sum(getattr(state, f).capacity for f in state.__dataclass_fields__)
+    dt, _ = scheme.time_step(state)
+    step_s = best_of(lambda: scheme.step(state, dt), repeat)
+    nbytes = scheme.bytes_per_particle() * n
     nbytes += sum(b.capacity for b in density.reach_buffers)
     nbytes += grid.grid.nbytes(n)
     return {"n": n, "threads": threads, "build_ms": 1e3 * build_s, "density_ms": 1e3 * density_s,
@@ -128,14 +127,13 @@ def measure_run(n1: int, precision: Precision, threads: int, steps: int) -> dict
     with tempfile.TemporaryDirectory() as tmp:
         probe = Simulation(BENCH_SCENE, None, setup, options, Path(tmp) / "probe")
         probe.compile()
-        probe.derivatives()
-        dt, _ = probe.scheme.integrator.control(probe.state)
+        probe.scheme.start(probe.particles)
+        dt, _ = probe.scheme.time_step(probe.particles)
         sim = Simulation(BENCH_SCENE, None, dataclasses.replace(setup, t_end=steps * dt * 0.999),
                          options, Path(tmp) / "run")
         spent = {"density": [], "forces": []}
-        sim.scheme = dataclasses.replace(sim.scheme, derivatives=tuple(
-            Timed(stage, spent[stage.name]) if stage.name in spent else stage
-            for stage in sim.scheme.derivatives))
+        sim.scheme.stages = tuple(Timed(stage, spent[stage.name]) if stage.name in spent else stage
+                                  for stage in sim.scheme.stages)
         report = sim.run().report
     # the first call of each is the set-up evaluation, outside the stepping time
     loops_s = sum(spent["density"][1:]) + sum(spent["forces"][1:])
@@ -162,7 +160,7 @@ class Timed:
 _count_kernels = {}
 
 
-def count_pairs(state: State, model: Model, grid) -> tuple[int, int]:
+def count_pairs(state, model: Model, grid) -> tuple[int, int]:
     T, V = model.scalar, model.vector
     if T not in _count_kernels:
         @wp.kernel(module="unique", enable_backward=False)

@@ -17,10 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from warpsph.cli import script_main
 from warpsph.config import ConfigError, param
 from warpsph.exact.experiments import martin_moyce_front
 from warpsph.geometry import lattice, tank_domain, tank_walls
-from warpsph.scene import Scene, SceneSetup, WaterNumerics, script_main, water_initial
+from warpsph.scene import Scene, SceneSetup
+from warpsph.schemes.water import WaterNumerics, water_initial
 from warpsph.units import SI
 
 
@@ -138,14 +140,14 @@ def setup(p: DamBreakParams) -> SceneSetup:
         raise ConfigError(f"dam-break: dx = {p.dx} leaves fewer than 4 particles across the column")
     if (p.tank_length / p.dx) * (p.tank_height / p.dx) * ((p.tank_width / p.dx) if d == 3 else 1) > 5e7:
         raise ConfigError(f"dam-break: dx = {p.dx} gives more than 5e7 lattice sites")
-    physics = p.water_physics(d, H)
+    physics = p.water_physics(d, H, p.dx)
     if d == 2:
         column, tank = (a, H), (p.tank_length, p.tank_height)
     else:
         column, tank = (a, depth, H), (p.tank_length, p.tank_width, p.tank_height)
     fluid = lattice([0.0] * d, column, p.dx, d)
     walls = tank_walls(tank, p.dx, p.wall_layers(), d)
-    ic = water_initial(p, physics, fluid, walls, p.dx, surface=H)
+    ic = water_initial(physics, fluid, walls, surface=H)
     reference = MartinMoyceReference(a=a, g=p.g, n_squared=H / a)
     return SceneSetup(ic, physics, p.t_end, reference, probes=FrontProbe(p.dx, d),
                       domain=tank_domain(tank, p.wall_layers() * p.dx, d))

@@ -13,9 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from warpsph.cli import script_main
 from warpsph.config import ConfigError, param
 from warpsph.geometry import lattice, tank_domain, tank_walls
-from warpsph.scene import Scene, SceneSetup, WaterNumerics, script_main, water_initial
+from warpsph.scene import Scene, SceneSetup
+from warpsph.schemes.water import WaterNumerics, water_initial
 from warpsph.units import SI
 
 
@@ -90,11 +92,11 @@ def setup(p: HydrostaticParams) -> SceneSetup:
     d = p.dim
     if p.depth / p.dx < 8 or p.tank_length / p.dx < 4:
         raise ConfigError(f"hydrostatic: dx = {p.dx} is too coarse for the tank")
-    physics = p.water_physics(d, p.depth)
+    physics = p.water_physics(d, p.depth, p.dx)
     size = [p.tank_length] * (d - 1) + [p.depth]
     fluid = lattice([0.0] * d, size, p.dx, d)
     walls = tank_walls(size[:-1] + [1.5 * p.depth], p.dx, p.wall_layers(), d)
-    ic = water_initial(p, physics, fluid, walls, p.dx, surface=p.depth)
+    ic = water_initial(physics, fluid, walls, surface=p.depth)
     ref = HydrostaticReference(p.depth, p.rho0, p.g, p.eta * p.dx, p.dx, d)
     return SceneSetup(ic, physics, p.t_end, ref, probes=HydrostaticProbe(p.dx, d),
                       domain=tank_domain(size, p.wall_layers() * p.dx, d))

@@ -28,10 +28,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from warpsph.cli import script_main
 from warpsph.config import ConfigError, param
 from warpsph.geometry import free_gas_box, lattice, radial_profile
-from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
-from warpsph.state import InitialConditions
+from warpsph.particles import InitialConditions
+from warpsph.scene import Scene, SceneSetup
+from warpsph.schemes.gas import GasNumerics
 
 
 @dataclass(frozen=True)

@@ -16,12 +16,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from warpsph.cli import script_main
 from warpsph.config import ConfigError, param
 from warpsph.exact.sedov import SedovSolution
 from warpsph.geometry import free_gas_box, radial_profile
 from warpsph.kernels.smoothing import host_w
-from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
-from warpsph.state import InitialConditions
+from warpsph.particles import InitialConditions
+from warpsph.scene import Scene, SceneSetup
+from warpsph.schemes.gas import GasNumerics
 
 
 @dataclass(frozen=True)

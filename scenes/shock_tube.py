@@ -12,12 +12,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from warpsph.cli import script_main
 from warpsph.config import ConfigError, param
 from warpsph.exact.riemann import GasState, RiemannSolution
 from warpsph.geometry import Domain, escape_distance
 from warpsph.kernels.smoothing import SUPPORT, lattice_density_factor
-from warpsph.scene import GasNumerics, Scene, SceneSetup, script_main
-from warpsph.state import InitialConditions
+from warpsph.particles import InitialConditions
+from warpsph.scene import Scene, SceneSetup
+from warpsph.schemes.gas import GasNumerics
 
 
 @dataclass(frozen=True)

@@ -5,9 +5,12 @@ import warnings
 import pytest
 import warp as wp
 
+from .device import DEVICE
+
 wp.config.log_level = wp.LOG_WARNING
 warnings.filterwarnings("ignore", message=".*CUDA.*")
 wp.init()
+wp.set_device(DEVICE)  # arrays a test makes without naming a device land there too
 
 
 @pytest.fixture(scope="session")
@@ -32,7 +35,8 @@ def scene_run(run_dir):
             scene = load_scene(name)
             params = apply_overrides(scene.defaults(), list(sets))
             out = run_dir(name)
-            options = RunOptions(precision=Precision(precision), outputs=outputs, quiet=True)
+            options = RunOptions(device=DEVICE, precision=Precision(precision), outputs=outputs,
+                                 quiet=True)
             result = run_scene(scene, params, options, out)
             assert result.ok, result.status
             cache[key] = (result.report, out)

@@ -8,29 +8,32 @@ import pytest
 
 from warpsph.cli import main
 from warpsph.config import Precision, RunOptions, apply_overrides
+from warpsph.io.outdir import prepare_output_dir
 from warpsph.io.snapshot import read_snapshot
 from warpsph.runner import Simulation, write_config
 from warpsph.scene import load_scene
+
+from .device import DEVICE
 
 
 def run_with_injection(out, field, index, value, at_step=12, precision=Precision.FLOAT64):
     scene = load_scene("shock-tube")
     params = apply_overrides(scene.defaults(), ["n_left=50", "t_end=0.05"])
-    setup = scene.setup(params)
-    options = RunOptions(precision=precision, outputs=5, quiet=True)
-    sim = Simulation(scene, params, setup, options, out)
+    setup = scene.build(params)
+    options = RunOptions(device=DEVICE, precision=precision, outputs=5, quiet=True)
+    sim = Simulation(scene, params, setup, options, prepare_output_dir(out, overwrite=False))
     write_config(out, scene, params, setup, options, sim.scheme.stage_lines())
-    integrator = sim.scheme.integrator
-    step_once = integrator.step
+    step_once = sim.scheme.step
     calls = []
 
-    def step(state, dt, derivatives):
-        step_once(state, dt, derivatives)
+    def step(particles, dt):
+        step_once(particles, dt)
         calls.append(1)
         if len(calls) == at_step:
-            host = getattr(state, field).numpy()
-            host[index] = value  # CPU arrays: the view writes through
-    integrator.step = step
+            values = getattr(particles, field).numpy()
+            values[index] = value
+            getattr(particles, field).assign(values)  # (on the CPU the view writes through)
+    sim.scheme.step = step
     return sim.run()
 
 
@@ -119,32 +122,3 @@ def test_unwritable_output_directory_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "cannot write there" in err
     assert blocker.read_text() == "not a directory"
-
-
-def test_ctrl_c_writes_a_final_snapshot_and_an_interrupted_report(tmp_path):
-    import signal
-    import subprocess
-    import sys
-    import time
-
-    def default_sigint():  # a job started in the background of a script inherits SIGINT ignored
-        signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-    out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-m", "warpsph", "run", "dam-break", "--out", str(out),
-                             "--set", "dx=0.04", "--outputs", "50", "--quiet"],
-                            stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
-    deadline = time.time() + 120
-    while not (out / "snapshots" / "snapshot_00002.h5").exists() and time.time() < deadline:
-        time.sleep(0.2)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 1, err
-    assert "interrupted at step" in err
-    report = json.loads((out / "report.json").read_text())
-    assert report["status"].startswith("interrupted") and 0 < report["t_final"] < 0.68
-    snapshots = sorted((out / "snapshots").glob("*.h5"))
-    header, _ = read_snapshot(snapshots[-1])
-    assert header["Time"] == pytest.approx(report["t_final"]) and header["Step"] == report["steps"]
-    for path in snapshots:  # every snapshot, the earlier ones included, is whole
-        read_snapshot(path)

@@ -4,7 +4,7 @@ beyond round-off."""
 import numpy as np
 
 from warpsph.config import Precision
-from warpsph.neighbours import cell_order
+from warpsph.ordering import cell_order
 
 from .test_threads import final_snapshot
 

@@ -60,18 +60,38 @@ def test_frames_readable_by_pyvista(small_run):
     assert mesh.n_cells == mesh.n_points
 
 
+GADGET_HEADER = {  # attribute -> (shape, dtype kind) of GADGET-2's HDF5 header
+    "NumPart_ThisFile": ((6,), "u"), "NumPart_Total": ((6,), "u"),
+    "NumPart_Total_HighWord": ((6,), "u"), "MassTable": ((6,), "f"), "Time": ((), "f"),
+    "Redshift": ((), "f"), "BoxSize": ((), "f"), "NumFilesPerSnapshot": ((), "i"),
+    "Omega0": ((), "f"), "OmegaLambda": ((), "f"), "HubbleParam": ((), "f"),
+    "Flag_Sfr": ((), "i"), "Flag_Cooling": ((), "i"), "Flag_StellarAge": ((), "i"),
+    "Flag_Metals": ((), "i"), "Flag_Feedback": ((), "i"), "Flag_DoublePrecision": ((), "i"),
+}
+
+
 def test_snapshots_in_gadget_layout(small_run):
     files = sorted((small_run / "snapshots").glob("snapshot_*.h5"))
     assert len(files) == OUTPUTS + 1
     header, groups = read_snapshot(files[-1])
+    for name, (shape, kind) in GADGET_HEADER.items():
+        value = np.asarray(header[name])
+        assert value.shape == shape and value.dtype.kind == kind, name
     assert header["Time"] == pytest.approx(0.03) and header["Dimension"] == 1
-    assert header["Scene"] == "shock-tube"
+    assert header["Scene"] == "shock-tube" and header["Flag_DoublePrecision"] == 1
+    assert header["OmegaLambda"] == 0 and header["HubbleParam"] == 1  # not cosmological
     n = header["NumPart_Total"][0]
+    assert list(header["NumPart_ThisFile"]) == [n, 0, 0, 0, 0, 0] and header["MassTable"].sum() == 0
     part = groups["PartType0"]
     assert part["Coordinates"].shape == (n, 3) and part["Velocities"].shape == (n, 3)
-    for name in ("Masses", "Density", "Pressure", "InternalEnergy", "SmoothingLength", "SoundSpeed",
-                 "ParticleIDs"):
+    for name in ("Masses", "Density", "Pressure", "InternalEnergy", "SmoothingLength", "KernelH",
+                 "SoundSpeed", "ParticleIDs"):
         assert part[name].shape == (n,)
+    # GADGET's SmoothingLength is the kernel's support radius: 2 h for the cubic spline
+    assert header["SmoothingKernel"] == "cubic_spline" and header["KernelSupport"] == 2.0
+    np.testing.assert_array_equal(part["SmoothingLength"], 2.0 * part["KernelH"])
+    assert "PartType1" not in groups  # no walls in a shock tube
+    assert groups["Units"]["attrs"]["UnitLength_in_cm"] == 1.0  # code units
     # the final snapshot is the final state: pressure = (gamma - 1) rho u
     np.testing.assert_allclose(part["Pressure"], 0.4 * part["Density"] * part["InternalEnergy"],
                                rtol=1e-12)

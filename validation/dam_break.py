@@ -9,7 +9,6 @@ Prints a Markdown table (the README's figures come from it). --quick skips a/100
 from __future__ import annotations
 
 import argparse
-import shutil
 from pathlib import Path
 
 from warpsph.config import RunOptions, apply_overrides
@@ -33,9 +32,8 @@ def main() -> None:
         if args.quick and label in ("2-D a/100", "3-D a/20"):
             continue
         out = args.out / ("dam-break-" + "-".join(s.replace("=", "") for s in sets))
-        shutil.rmtree(out, ignore_errors=True)
         result = run_scene(scene, apply_overrides(scene.defaults(), sets),
-                           RunOptions(quiet=True, outputs=20), out)
+                           RunOptions(quiet=True, outputs=20), out, overwrite=True)
         r, e, c = result.report, result.report["errors"], result.report["conservation"]
         print(f"| {label} | {r['n_particles']} | {r['steps']} | {r['stepping_time_s']:.0f} | "
               f"{e['front_Z_final']:.3f} | {e['front_rel_error_max']:.1%} | {e['time_shift_T']:.3f} | "

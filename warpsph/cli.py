@@ -134,8 +134,8 @@ def _init_warp(device: str = "cpu"):
 
 
 def cmd_show(args) -> int:
-    from .scheme import build_scheme
-    from .state import Model
+    from .particles import Model
+    from .schemes import build_scheme
 
     scene, params = _scene_and_params(args.scene, [])
     print(f"{scene.name}: {scene.summary}\n\nparameters (override with --set NAME=VALUE):")
@@ -165,8 +165,6 @@ def cmd_run(args) -> int:
     if not (args.device == "cpu" or args.device.startswith("cuda")):
         raise ConfigError(f"--device {args.device}: expected cpu or cuda:N")
     setup = scene.build(params)  # cross-parameter checks happen here, before any output
-    if args.restart is not None:
-        _check_restart(args.restart, scene.name, len(setup.initial.m))
     options = RunOptions(device=args.device, precision=Precision(args.precision),
                          outputs=args.outputs, quiet=args.quiet or args.silent,
                          threads=args.threads)
@@ -199,24 +197,6 @@ def cmd_run(args) -> int:
     if args.render:
         _render(out, "density", 1, movie=True, quiet=args.silent)
     return EXIT_OK
-
-
-def _check_restart(path: Path, scene_name: str, n: int) -> None:
-    """A restart snapshot must be readable, of this scene, with restart data and n particles."""
-    from .io.snapshot import read_snapshot
-
-    try:
-        header, groups = read_snapshot(path)
-        count = int(sum(header["NumPart_Total"]))
-    except (OSError, KeyError, ValueError) as err:
-        raise ConfigError(f"--restart {path}: cannot read the snapshot ({err})") from None
-    if header.get("Scene") != scene_name:
-        raise ConfigError(f"--restart {path}: a snapshot of {header.get('Scene')!r}, not {scene_name!r}")
-    if "Restart" not in groups:
-        raise ConfigError(f"--restart {path}: the snapshot has no restart data")
-    if count != n:
-        raise ConfigError(f"--restart {path}: {count} particles, the scene has {n} "
-                          "(run it with the parameters of the original run)")
 
 
 def _render(run_dir: Path, field: str, every: int, movie: bool, quiet: bool) -> None:
@@ -274,6 +254,11 @@ def cmd_study(args) -> int:
     say(format_table(rows, name, summary["fitted_orders"]))
     say(f"-> {out}/study.csv, study.json, study.png")
     return EXIT_OK
+
+
+def script_main(path: str) -> int:
+    """``python scenes/<name>.py [run options]``: the same as ``warpsph run <path> ...``."""
+    return main(["run", path, *sys.argv[1:]])
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .config import apply_overrides
-from .io.snapshot import DATASETS, GROUPS, read_snapshot
+from .io.snapshot import snapshot_view
 from .scene import load_scene
 
 
@@ -33,16 +33,7 @@ def load_run(run_dir: Path):
                              [_assignment(k, v) for k, v in config["parameters"].items()])
     setup = scene.build(params)
     last = sorted((run_dir / "snapshots").glob("snapshot_*.h5"))[-1]
-    header, groups = read_snapshot(last)
-    fields = {key: [] for key in DATASETS.values()}
-    kind = []
-    for k, group in GROUPS.items():
-        if group in groups:
-            for name, key in DATASETS.items():
-                fields[key].append(groups[group][name])
-            kind.append(np.full(len(groups[group]["Masses"]), k, dtype=np.int32))
-    host = {key: np.concatenate(parts) for key, parts in fields.items()}
-    host["kind"] = np.concatenate(kind)
+    header, host = snapshot_view(last)
     probes = []
     if (run_dir / "probes.csv").is_file():
         probes = [{k: float(v) for k, v in row.items()} for row in csv.DictReader(open(run_dir / "probes.csv"))]

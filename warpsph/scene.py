@@ -9,7 +9,6 @@ from __future__ import annotations
 import dataclasses
 import importlib
 import importlib.util
-import math
 import sys
 import traceback
 from dataclasses import dataclass
@@ -18,11 +17,11 @@ from typing import Any, Callable, Protocol
 
 import numpy as np
 
+from .config import ConfigError
 from .geometry import Domain
-
-from .config import ConfigError, SmoothingKind, param
-from .scheme import GasPhysics, WeaklyCompressiblePhysics
-from .state import InitialConditions
+from .particles import InitialConditions
+from .schemes.gas import GasPhysics
+from .schemes.water import WaterPhysics
 from .units import CODE, Units
 
 BUILTIN = {
@@ -32,10 +31,6 @@ BUILTIN = {
     "hydrostatic": "warpsph.scenes.hydrostatic",
     "noh": "warpsph.scenes.noh",
 }
-
-#: default eta = h (rho/m)^(1/d) per smoothing function (neighbour target)
-DEFAULT_ETA = {SmoothingKind.CUBIC_SPLINE: 1.2, SmoothingKind.WENDLAND_C2: 1.3,
-               SmoothingKind.QUINTIC_SPLINE: 1.0}
 
 
 class Reference(Protocol):
@@ -48,7 +43,7 @@ class Reference(Protocol):
 @dataclass(frozen=True)
 class SceneSetup:
     initial: InitialConditions
-    physics: GasPhysics | WeaklyCompressiblePhysics
+    physics: GasPhysics | WaterPhysics
     t_end: float
     reference: Reference | None = None
     #: (host arrays, n_fluid) -> {name: value}, recorded every step, written at outputs; the
@@ -86,99 +81,6 @@ class Scene:
                 raise  # a bug in a built-in scene: the traceback is the report
             raise ConfigError(f"scene script {_where(err, self.script)}: in setup(): "
                               f"{type(err).__name__}: {err}") from err
-
-
-@dataclass(frozen=True)
-class GasNumerics:
-    """Numerical parameters shared by every gas-dynamics scene."""
-
-    smoothing: SmoothingKind = param(SmoothingKind.CUBIC_SPLINE, "smoothing function: "
-                                     + ", ".join(k.value for k in SmoothingKind))
-    eta: float | None = param(None, "h = eta (m/rho)^(1/d); auto: 1.2 cubic, 1.3 Wendland C2, "
-                              "1.0 quintic", gt=0.5, le=3.0)
-    alpha: float = param(1.0, "Monaghan viscosity alpha", ge=0.0)
-    beta: float = param(2.0, "Monaghan viscosity beta", ge=0.0)
-    balsara: bool = param(False, "Balsara (1995) shear switch on the viscosity")
-    reconstruct: bool = param(False, "viscosity on velocities reconstructed linearly to the pair "
-                              "midpoint (slope-limited): none in smooth compression")
-    conduction: float = param(0.0, "artificial conductivity alpha_u (Price 2008), signal speed "
-                              "|v_ij . r_ij|", ge=0.0, le=2.0)
-    cfl: float = param(0.3, "Courant factor on h / v_sig (stable below ~0.5)", gt=0.0, le=10.0)
-    force_factor: float = param(0.25, "factor of the acceleration criterion sqrt(h/|a|)", gt=0.0,
-                                le=1.0)
-    h_tolerance: float = param(1e-5, "relative tolerance of the smoothing-length iteration",
-                               gt=0.0, lt=0.1)
-    h_max_iterations: int = param(30, "passes allowed to the smoothing-length iteration", ge=1)
-
-    def resolved_eta(self) -> float:
-        return DEFAULT_ETA[self.smoothing] if self.eta is None else self.eta
-
-    def gas_physics(self, dim: int, gamma: float) -> GasPhysics:
-        return GasPhysics(dim=dim, gamma=gamma, smoothing=self.smoothing, eta=self.resolved_eta(),
-                          alpha=self.alpha, beta=self.beta, balsara=self.balsara, cfl=self.cfl,
-                          force_factor=self.force_factor, h_tolerance=self.h_tolerance,
-                          h_max_iterations=self.h_max_iterations, reconstruct=self.reconstruct,
-                          conduction=self.conduction)
-
-
-@dataclass(frozen=True)
-class WaterNumerics:
-    """Numerical parameters shared by the free-surface (weakly compressible) scenes."""
-
-    smoothing: SmoothingKind = param(SmoothingKind.WENDLAND_C2, "smoothing function: "
-                                     + ", ".join(k.value for k in SmoothingKind))
-    eta: float = param(1.5, "fixed h = eta dx", gt=0.5, le=3.0)
-    alpha: float = param(0.02, "Monaghan viscosity alpha (no beta)", ge=0.0, le=1.0)
-    delta: float = param(0.1, "delta-SPH density diffusion coefficient", ge=0.0, le=1.0)
-    c0_factor: float = param(10.0, "c0 = c0_factor sqrt(2 g H), H the water height", gt=1.0)
-    cfl: float = param(0.25, "Courant factor on h / (c0 + max |v|) (stable below ~0.4)", gt=0.0,
-                       le=10.0)
-    force_factor: float = param(0.25, "factor of the acceleration criterion sqrt(h/|a|)", gt=0.0,
-                                le=1.0)
-    rho0: float = param(1000.0, "reference density", "kg/m^d", gt=0.0)
-    g: float = param(9.81, "gravity", "m/s^2", gt=0.0)
-
-    def water_physics(self, dim: int, height: float) -> WeaklyCompressiblePhysics:
-        gravity = [0.0, 0.0, 0.0]
-        gravity[dim - 1] = -self.g
-        return WeaklyCompressiblePhysics(
-            dim=dim, smoothing=self.smoothing, rho0=self.rho0,
-            c0=self.c0_factor * math.sqrt(2.0 * self.g * height), gravity=tuple(gravity),
-            alpha=self.alpha, delta=self.delta, cfl=self.cfl, force_factor=self.force_factor)
-
-    def wall_layers(self) -> int:
-        """Enough wall layers to fill the kernel support of a fluid particle at the wall."""
-        from .kernels.smoothing import SUPPORT
-
-        return math.ceil(SUPPORT[self.smoothing] * self.eta - 1e-9)
-
-    def hydrostatic_column(self, physics: WeaklyCompressiblePhysics, z: np.ndarray,
-                           surface: float) -> np.ndarray:
-        """Density of water at rest at heights z below a free surface (inverse Tait)."""
-        b = physics.c0**2 * physics.rho0 / 7.0
-        return physics.rho0 * (1.0 + physics.rho0 * self.g * (surface - z) / b) ** (1.0 / 7.0)
-
-
-def water_initial(numerics: WaterNumerics, physics: WeaklyCompressiblePhysics, fluid: np.ndarray,
-                  walls: np.ndarray, dx: float, surface: float) -> InitialConditions:
-    """Fluid at hydrostatic density below ``surface`` followed by wall particles, at rest."""
-    dim = physics.dim
-    x = np.concatenate([fluid, walls])
-    n, n_fluid = len(x), len(fluid)
-    kind = np.zeros(n, dtype=np.int32)
-    kind[n_fluid:] = 1
-    rho = np.full(n, physics.rho0)
-    rho[:n_fluid] = numerics.hydrostatic_column(physics, fluid[:, dim - 1], surface)
-    return InitialConditions(x=x, v=np.zeros((n, 3)), u=np.zeros(n),
-                             m=np.full(n, physics.rho0 * dx**dim), h=np.full(n, numerics.eta * dx),
-                             kind=kind, rho=rho)
-
-
-def script_main(path: str) -> int:
-    """``python scenes/<name>.py [run options]``: the same as ``warpsph run <path> ...``."""
-    from .cli import main
-
-    return main(["run", path, *sys.argv[1:]])
 
 
 def _where(err: Exception, path: Path) -> str:

@@ -5,11 +5,12 @@ import pytest
 import warp as wp
 
 from warpsph.config import Precision, SmoothingKind
+from warpsph.errors import SimulationError
 from warpsph.neighbours import NeighbourGrid
-from warpsph.scheme import GasPhysics
-from warpsph.stages import AdaptiveSummationDensity, BuildNeighbourGrid
-from warpsph.state import InitialConditions, Model, State
+from warpsph.particles import InitialConditions, Model
+from warpsph.schemes.gas import GasPhysics
 
+from ..device import DEVICE
 from . import reference
 
 ETA = 1.2
@@ -27,21 +28,27 @@ def disordered_particles(n, dim, seed):
     return x, v, m, h
 
 
-def physics(dim, tol=1e-10, reconstruct=False):
-    return GasPhysics(dim=dim, gamma=1.4, smoothing=SmoothingKind.CUBIC_SPLINE, eta=ETA, alpha=1.0,
-                      beta=2.0, balsara=False, cfl=0.3, force_factor=0.25, h_tolerance=tol,
-                      h_max_iterations=100, reconstruct=reconstruct)
+def physics(dim, tol=1e-10, reconstruct=False, **changes):
+    """The gas physics of these tests; ``changes`` (balsara=True, ...) replace its fields."""
+    values = dict(dim=dim, gamma=1.4, smoothing=SmoothingKind.CUBIC_SPLINE, eta=ETA, alpha=1.0,
+                  beta=2.0, balsara=False, cfl=0.3, force_factor=0.25, h_tolerance=tol,
+                  h_max_iterations=100, reconstruct=reconstruct)
+    return GasPhysics(**{**values, **changes})
+
+
+def gas(x, v, m, h, physics, precision=Precision.FLOAT64):
+    """The gas scheme of ``physics`` and its particles (u = 1), the grid built."""
+    scheme = physics.scheme(Model(physics.dim, len(m), precision, DEVICE))
+    particles = scheme.allocate(InitialConditions(x, v, m, h, u=np.ones(len(m))))
+    scheme.stage("neighbour-grid")(particles)
+    return scheme, particles
 
 
 def run_density(x, v, m, h, dim, tol=1e-10, gradient=False):
     """The density stage; with ``gradient`` (a reconstructed viscosity) it sums the velocity
     gradient matrix, else div v and curl v directly."""
-    model = Model(dim, len(m), Precision.FLOAT64, "cpu")
-    state = State.from_initial(model, InitialConditions(x, v, np.ones(len(m)), m, h),
-                               velocity_gradient=gradient)
-    grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
-    grid(state)
-    AdaptiveSummationDensity(model, physics(dim, tol, reconstruct=gradient), grid)(state)
+    scheme, state = gas(x, v, m, h, physics(dim, tol, reconstruct=gradient))
+    scheme.stage("density")(state)
     return state
 
 
@@ -84,16 +91,10 @@ def test_h_reach_is_largest_h_whose_support_holds_the_particle():
 
 
 def test_unconverged_iteration_is_an_error():
-    from warpsph.stages import SimulationError
-
     x, v, m, h0 = disordered_particles(100, 2, seed=3)
-    model = Model(2, len(m), Precision.FLOAT64, "cpu")
-    state = State.from_initial(model, InitialConditions(x, v, np.ones(len(m)), m, h0 * 3))
-    grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
-    grid(state)
-    ph = GasPhysics(**{**physics(2).__dict__, "h_max_iterations": 2})
+    scheme, state = gas(x, v, m, h0 * 3, physics(2, h_max_iterations=2))
     with pytest.raises(SimulationError, match="did not converge in 2 passes"):
-        AdaptiveSummationDensity(model, ph, grid)(state)
+        scheme.stage("density")(state)
 
 
 @pytest.mark.parametrize("dim", [1, 2, 3])
@@ -106,9 +107,9 @@ def test_hash_grid_neighbour_set_equals_brute_force(dim):
     x[:, :dim] = rng.normal(size=(n, dim))
     radius = rng.uniform(0.05, 0.6, n)
     h = np.full(n, 0.1)
-    grid = NeighbourGrid(dim, support=2.0, scalar=T, device="cpu")
-    xa = wp.array(x, dtype=V)
-    grid.build(xa, wp.array(h, dtype=T))
+    grid = NeighbourGrid(dim, support=2.0, scalar=T, device=DEVICE)
+    xa = wp.array(x, dtype=V, device=DEVICE)
+    grid.build(xa, grid.cell_size(h))
 
     @wp.kernel(module="unique", enable_backward=False)
     def count(grid_id: wp.uint64, x: wp.array(dtype=V), radius: wp.array(dtype=T),
@@ -123,11 +124,36 @@ def test_hash_grid_neighbour_set_equals_brute_force(dim):
         n_found[i] = k
         id_sum[i] = s
 
-    n_found = wp.zeros(n, dtype=wp.int32)
-    id_sum = wp.zeros(n, dtype=wp.int64)
-    wp.launch(count, dim=n, inputs=[grid.id, xa, wp.array(radius, dtype=T)], outputs=[n_found, id_sum])
+    n_found = wp.zeros(n, dtype=wp.int32, device=DEVICE)
+    id_sum = wp.zeros(n, dtype=wp.int64, device=DEVICE)
+    wp.launch(count, dim=n, inputs=[grid.id, xa, wp.array(radius, dtype=T, device=DEVICE)],
+              outputs=[n_found, id_sum], device=DEVICE)
     _, r = reference.pair_geometry(x)
     inside = r < radius[:, None]
     j = np.arange(n, dtype=np.int64)
     np.testing.assert_array_equal(n_found.numpy(), inside.sum(axis=1))
     np.testing.assert_array_equal(id_sum.numpy(), (inside * (j * j + 1)[None, :]).sum(axis=1))
+
+
+def test_grid_cells_are_capped_by_the_median_h():
+    """A few particles with a huge h (the hot centre of a blast) must not coarsen the grid:
+    cell = support min(max h, 2 median h); their queries visit more cells and stay exact."""
+    grid = NeighbourGrid(3, support=2.0, scalar=wp.float64, device=DEVICE)
+    h = np.full(1000, 0.01)
+    assert grid.cell_size(h) == pytest.approx(0.02)
+    h[:5] = 1.0
+    assert grid.cell_size(h) == pytest.approx(2.0 * 2 * 0.01)
+    h[:] = 0.01
+    h[0] = 0.015  # a moderate spread: the largest support
+    assert grid.cell_size(h) == pytest.approx(2.0 * 0.015)
+    # three particles start with 6x their h: their first passes query far beyond a cell, and
+    # the densities still come out as the brute-force sums at the converged h
+    x, v, m, h0 = disordered_particles(300, 3, seed=9)
+    h_big = run_density(x, v, m, h0, 3).h.numpy()
+    h_big[:3] *= 6.0
+    scheme, big = gas(x, v, m, h_big, physics(3))
+    assert scheme.stage("neighbour-grid").grid.cell < 2.0 * h_big.max()  # capped
+    scheme.stage("density")(big)
+    assert (big.h_iterations.numpy()[:3] > 5).all()
+    rho = reference.density(x, v, m, big.h.numpy(), 3)[0]
+    np.testing.assert_allclose(big.rho.numpy(), rho, rtol=1e-12)

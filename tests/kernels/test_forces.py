@@ -1,18 +1,32 @@
 """Force, viscosity and energy equation against NumPy; pairwise antisymmetry; drift and kick."""
 
-import dataclasses
-
 import numpy as np
 import pytest
 
-from warpsph.config import Precision, SmoothingKind
-from warpsph.integrator import Leapfrog, TimeStepControl
-from warpsph.scheme import build_scheme
-from warpsph.stages import BuildNeighbourGrid, GasForces
-from warpsph.state import InitialConditions, Model, State
+from warpsph.config import Precision
+from warpsph.integrator import Leapfrog
+from warpsph.particles import Model
+from warpsph.schemes.gas.timestep import GasTimeStep
 
+from ..device import DEVICE
 from . import reference
-from .test_density import disordered_particles, physics
+from .test_density import disordered_particles, gas, physics
+
+
+def assign(state, fields):
+    """Set particle fields from NumPy arrays (those the scheme allocated)."""
+    for name, values in fields.items():
+        array = getattr(state, name)
+        if array.shape[0]:
+            array.assign(np.asarray(values, dtype=array.numpy().dtype))
+
+
+def forces(x, v, m, h, fields, dim=3, **physics_changes):
+    """The gas force stage on particles with ``fields`` set; the particles after it."""
+    scheme, state = gas(x, v, m, h, physics(dim, **physics_changes))
+    assign(state, fields)
+    scheme.stage("forces")(state)
+    return state
 
 
 def force_state(dim, n, seed, precision=Precision.FLOAT64, equal_mass=False, **physics_changes):
@@ -22,9 +36,6 @@ def force_state(dim, n, seed, precision=Precision.FLOAT64, equal_mass=False, **p
     if equal_mass:
         m = np.full(n, 1.0 / n)
     rng = np.random.default_rng(seed + 100)
-    model = Model(dim, n, precision, "cpu")
-    state = State.from_initial(model, InitialConditions(x, v, np.ones(n), m, h),
-                               velocity_gradient=True)
     fields = dict(rho=rng.uniform(0.5, 2.0, n), omega=rng.uniform(0.8, 1.2, n),
                   pressure=rng.uniform(0.1, 1.0, n), sound_speed=rng.uniform(0.5, 1.5, n),
                   div_v=rng.normal(size=n), curl_v=rng.uniform(0, 1, n),
@@ -32,15 +43,9 @@ def force_state(dim, n, seed, precision=Precision.FLOAT64, equal_mass=False, **p
     grad_v = np.zeros((n, 3, 3))
     grad_v[:, :dim, :dim] = rng.normal(size=(n, dim, dim)) - 2.0 * np.eye(dim)  # mostly compressive
     fields["grad_v"] = grad_v
-    for name, values in fields.items():
-        getattr(state, name).assign(values.astype(model.numpy_dtype))
     _, r = reference.pair_geometry(x)
-    state.h_reach.assign(np.where(r < 2 * h[:, None], h[:, None], 0).max(axis=0).astype(model.numpy_dtype))
-    grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
-    grid(state)
-    ph = physics(dim)
-    ph = dataclasses.replace(ph, **physics_changes)
-    GasForces(model, ph, grid)(state)
+    fields["h_reach"] = np.where(r < 2 * h[:, None], h[:, None], 0).max(axis=0)
+    state = forces(x, v, m, h, fields, dim, **physics_changes)
     return state, dict(x=x, v=v, m=m, h=h, **fields)
 
 
@@ -80,23 +85,13 @@ def test_reconstructed_viscosity_matches_brute_force(dim):
     np.testing.assert_allclose(state.v_signal.numpy(), vsig, rtol=1e-12)
 
 
-def test_reconstruction_without_the_gradient_array_is_refused():
+def test_only_a_reconstructing_scheme_allocates_the_velocity_gradient():
+    """grad_v is 36 B per particle in float32 that only the reconstructed viscosity reads."""
     x, v, m, h = disordered_particles(50, 3, seed=1)
-    model = Model(3, 50, Precision.FLOAT64, "cpu")
-    state = State.from_initial(model, InitialConditions(x, v, np.ones(50), m, h))  # no grad_v
-    grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
-    grid(state)
-    ph = physics(3)
-    with pytest.raises(ValueError, match="velocity gradient"):
-        GasForces(model, dataclasses.replace(ph, reconstruct=True), grid)(state)
-
-
-def test_only_a_reconstructing_scheme_asks_for_the_velocity_gradient():
-    """The run allocates State.grad_v (36 B per particle in float32) from this answer."""
-    model = Model(3, 50, Precision.FLOAT64, "cpu")
-    ph = physics(3)
-    assert not build_scheme(ph, model).uses_velocity_gradient
-    assert build_scheme(dataclasses.replace(ph, reconstruct=True), model).uses_velocity_gradient
+    plain, plain_state = gas(x, v, m, h, physics(3), Precision.FLOAT32)
+    recon, recon_state = gas(x, v, m, h, physics(3, reconstruct=True), Precision.FLOAT32)
+    assert plain_state.grad_v.shape[0] == 0 and recon_state.grad_v.shape[0] == 50
+    assert recon.bytes_per_particle() - plain.bytes_per_particle() == 36
 
 
 def test_artificial_conductivity_matches_brute_force_and_conserves_energy():
@@ -122,21 +117,14 @@ def test_linear_velocity_field_feels_no_reconstructed_viscosity(dim):
     x = np.zeros((8**dim, 3))
     x[:, :dim] = np.stack(np.meshgrid(*[g] * dim, indexing="ij"), -1).reshape(-1, dim)
     n = len(x)
-    model = Model(dim, n, Precision.FLOAT64, "cpu")
     h = np.full(n, physics(dim).eta / 8)
     grad_v = np.zeros((n, 3, 3))
     grad_v[:, :dim, :dim] = -np.eye(dim)
 
     def accelerations(**changes):
-        state = State.from_initial(model, InitialConditions(x, -x, np.ones(n), np.full(n, 1.0 / n), h),
-                                   velocity_gradient=True)
-        for name, values in dict(rho=np.ones(n), omega=np.ones(n), pressure=np.ones(n),
-                                 sound_speed=np.ones(n), h_reach=h, grad_v=grad_v).items():
-            getattr(state, name).assign(values)
-        grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
-        grid(state)
-        ph = physics(dim)
-        GasForces(model, dataclasses.replace(ph, **changes), grid)(state)
+        fields = dict(rho=np.ones(n), omega=np.ones(n), pressure=np.ones(n),
+                      sound_speed=np.ones(n), h_reach=h, grad_v=grad_v)
+        state = forces(x, -x, np.full(n, 1.0 / n), h, fields, dim, **changes)
         return state.accel.numpy(), state.du_dt.numpy()
 
     inviscid, du_inviscid = accelerations(alpha=0.0, beta=0.0)
@@ -160,20 +148,12 @@ def test_pair_forces_cancel_to_round_off(dim, changes):
 @pytest.mark.parametrize("changes", [{}, {"reconstruct": True}])
 def test_two_particle_forces_are_exactly_opposite(changes):
     """Bit for bit, also with reconstructed velocities (random, compressive gradients)."""
-    model = Model(3, 2, Precision.FLOAT64, "cpu")
     x = np.array([[0.0, 0.0, 0.0], [0.13, -0.07, 0.05]])
     v = np.array([[0.3, 0.1, 0.0], [-0.2, 0.0, 0.4]])
-    state = State.from_initial(model, InitialConditions(x, v, np.ones(2), np.full(2, 0.01),
-                                                        np.array([0.1, 0.14])),
-                               velocity_gradient=True)
     grad_v = np.random.default_rng(3).normal(size=(2, 3, 3)) - np.eye(3)
-    for name, values in dict(rho=[1.0, 1.3], omega=[0.9, 1.1], pressure=[0.4, 0.9],
-                             sound_speed=[1.0, 1.2], h_reach=[0.14, 0.14], grad_v=grad_v).items():
-        getattr(state, name).assign(np.array(values))
-    grid = BuildNeighbourGrid(model, SmoothingKind.CUBIC_SPLINE)
-    grid(state)
-    ph = physics(3)
-    GasForces(model, dataclasses.replace(ph, **changes), grid)(state)
+    fields = dict(rho=[1.0, 1.3], omega=[0.9, 1.1], pressure=[0.4, 0.9], sound_speed=[1.0, 1.2],
+                  h_reach=[0.14, 0.14], grad_v=grad_v)
+    state = forces(x, v, np.full(2, 0.01), np.array([0.1, 0.14]), fields, 3, **changes)
     a = state.accel.numpy()
     assert np.any(a != 0)
     np.testing.assert_array_equal(a[0], -a[1])
@@ -181,14 +161,13 @@ def test_two_particle_forces_are_exactly_opposite(changes):
 
 def test_drift_predict_kick_are_exact():
     n = 5
-    model = Model(3, n, Precision.FLOAT64, "cpu")
+    model = Model(3, n, Precision.FLOAT64, DEVICE)
     rng = np.random.default_rng(0)
     x, v, a = rng.normal(size=(3, n, 3))
     u, du = rng.uniform(1, 2, n), rng.normal(size=n)
-    state = State.from_initial(model, InitialConditions(x, v, u, np.ones(n), np.ones(n)))
-    state.accel.assign(a)
-    state.du_dt.assign(du)
-    lf = Leapfrog(model, TimeStepControl())
+    _, state = gas(x, v, np.ones(n), np.ones(n), physics(3))
+    assign(state, dict(u=u, accel=a, du_dt=du))
+    lf = Leapfrog(model, ("u", "du_dt", "u_pred"))
     dt = 0.125
     lf.drift(state, dt)
     np.testing.assert_array_equal(state.x.numpy(), x + v * dt)
@@ -202,11 +181,9 @@ def test_drift_predict_kick_are_exact():
 
 def test_time_step_picks_the_smallest_criterion():
     n = 4
-    model = Model(1, n, Precision.FLOAT64, "cpu")
-    state = State.from_initial(model, InitialConditions(np.zeros((n, 3)), np.zeros((n, 3)),
-                                                        np.ones(n), np.ones(n), np.full(n, 0.01)))
+    _, state = gas(np.zeros((n, 3)), np.zeros((n, 3)), np.ones(n), np.full(n, 0.01), physics(1))
     state.v_signal.assign(np.array([1.0, 2.0, 1.0, 1.0]))
-    control = TimeStepControl(cfl=0.3, force_factor=0.25)
+    control = GasTimeStep(cfl=0.3, force_factor=0.25)
     dt, limiter = control(state)  # zero acceleration: the Courant condition
     assert limiter == "cfl" and dt == pytest.approx(0.3 * 0.01 / 2.0)
     state.accel.assign(np.array([[0, 0, 0], [1e3, 0, 0], [0, 0, 0], [0, 0, 0]], dtype=float))

@@ -5,27 +5,27 @@ import numpy as np
 import pytest
 
 from warpsph.config import Precision, SmoothingKind
-from warpsph.scheme import WeaklyCompressiblePhysics
-from warpsph.stages import AdamiWalls, BuildNeighbourGrid, ContinuityDensity, Gravity, TaitEOS
-from warpsph.state import InitialConditions, Model, State
+from warpsph.particles import InitialConditions, Model
+from warpsph.schemes.water import WaterPhysics
 
+from ..device import DEVICE
 from . import reference
 
-C0, RHO0 = 20.0, 1000.0
+C0, RHO0, G, DX = 20.0, 1000.0, 9.81, 0.1
 
 
-def water(dim, delta=0.1, c0=C0):
-    g = np.zeros(3)
-    g[dim - 1] = -9.81
-    return WeaklyCompressiblePhysics(dim=dim, smoothing=SmoothingKind.WENDLAND_C2, rho0=RHO0, c0=c0,
-                                     gravity=tuple(g), alpha=0.02, delta=delta, cfl=0.25,
-                                     force_factor=0.25)
+def water(dim, c0=C0, **changes):
+    """Water with c0 given (c0 = c0_factor sqrt(2 g H) at H = 1); ``changes`` replace fields."""
+    values = dict(smoothing=SmoothingKind.WENDLAND_C2, eta=1.3, alpha=0.02, delta=0.1,
+                  c0_factor=c0 / np.sqrt(2 * G), cfl=0.25, force_factor=0.25, rho0=RHO0, g=G)
+    return WaterPhysics(dim=dim, height=1.0, dx=DX, **{**values, **changes})
 
 
-def water_state(dim, seed=0):
-    """Disordered fluid above a floor of wall particles, random velocities and densities."""
+def water_state(dim, seed=0, **physics_changes):
+    """The water scheme on disordered fluid above a floor of wall particles, random velocities
+    and densities, the grid built."""
     rng = np.random.default_rng(seed)
-    dx = 0.1
+    dx = DX
     n_side = 8
     axes = [np.arange(n_side) * dx] * dim
     fluid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, dim)
@@ -42,27 +42,29 @@ def water_state(dim, seed=0):
     v[:n_fluid, :dim] = rng.normal(size=(n_fluid, dim))
     rho = np.full(n, RHO0)
     rho[:n_fluid] *= rng.uniform(0.99, 1.02, n_fluid)
-    ic = InitialConditions(x=x, v=v, u=np.zeros(n), m=np.full(n, RHO0 * dx**dim),
-                           h=np.full(n, 1.3 * dx), kind=kind, rho=rho)
-    model = Model(dim, n, Precision.FLOAT64, "cpu", n_fluid=n_fluid)
-    state = State.from_initial(model, ic)
-    grid = BuildNeighbourGrid(model, SmoothingKind.WENDLAND_C2)
-    grid(state)
-    return model, state, grid, ic
+    physics = water(dim, **physics_changes)
+    ic = InitialConditions(x=x, v=v, m=np.full(n, RHO0 * dx**dim), h=np.full(n, physics.h),
+                           kind=kind, rho=rho)
+    model = Model(dim, n, Precision.FLOAT64, DEVICE, n_fluid=n_fluid)
+    scheme = physics.scheme(model)
+    state = scheme.allocate(ic)
+    scheme.stage("neighbour-grid")(state)
+    return model, scheme, state, ic
 
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_tait_and_adami_walls_match_numpy(dim):
-    model, state, grid, ic = water_state(dim, seed=dim)
-    ph = water(dim)
-    TaitEOS(model, ph)(state)
+    model, scheme, state, ic = water_state(dim, seed=dim)
+    ph = scheme.physics
+    assert ph.c0 == pytest.approx(C0, rel=1e-14)
+    scheme.stage("eos")(state)
     s = ic.rho[:model.n_fluid] / RHO0
     p_fluid = C0**2 * RHO0 / 7 * (s**7 - 1)
     # P = B (s^7 - 1) cancels near s = 1: absolute round-off of order 1e-15 B
     np.testing.assert_allclose(state.pressure.numpy()[:model.n_fluid], p_fluid, rtol=1e-12,
                                atol=1e-13 * C0**2 * RHO0)
     np.testing.assert_allclose(state.sound_speed.numpy()[:model.n_fluid], C0 * s**3, rtol=1e-12)
-    AdamiWalls(model, ph, grid)(state)
+    scheme.stage("walls")(state)
     p = np.r_[p_fluid, np.zeros(model.n - model.n_fluid)]
     pw, rw, cw = reference.adami_walls(ic.x, ic.h, ic.kind, ic.rho, p, C0, RHO0, np.array(ph.gravity), dim)
     walls = slice(model.n_fluid, None)
@@ -76,9 +78,9 @@ def test_tait_and_adami_walls_match_numpy(dim):
 
 @pytest.mark.parametrize("delta", [0.0, 0.1])
 def test_continuity_with_delta_sph_matches_numpy(delta):
-    model, state, grid, ic = water_state(2, seed=4)
-    ph = water(2, delta=delta)
-    ContinuityDensity(model, ph, grid)(state)
+    model, scheme, state, ic = water_state(2, seed=4, delta=delta)
+    ph = scheme.physics
+    scheme.stage("continuity")(state)
     expected = reference.continuity(ic.x, ic.v, ic.m, ic.h, ic.rho, ic.kind, C0, RHO0,
                                     np.array(ph.gravity), delta, 2)
     got = state.drho_dt.numpy()[:model.n_fluid]
@@ -91,15 +93,14 @@ def test_delta_sph_leaves_the_hydrostatic_profile_alone():
     """Fourtakas et al. (2019): with rho(z) hydrostatic and no motion, the diffusion vanishes up
     to the difference between rho^H_ji and the exact rho_j - rho_i, second order in
     rho0 g H / B (1.7e-3 here, with c0 = 200): under 1 % of the uncorrected term."""
-    model, state, grid, ic = water_state(2, seed=5)
     c0 = 200.0
-    ph = water(2, c0=c0)
+    model, scheme, state, ic = water_state(2, seed=5, c0=c0)
     b = c0**2 * RHO0 / 7
     z = ic.x[:, 1]
     rho = RHO0 * (1 + RHO0 * 9.81 * (1.0 - z) / b) ** (1 / 7)
     state.rho_pred.assign(rho)
     state.v_pred.zero_()
-    ContinuityDensity(model, ph, grid)(state)
+    scheme.stage("continuity")(state)
     corrected = np.abs(state.drho_dt.numpy()[:model.n_fluid]).max()
     plain = np.abs(reference.continuity(ic.x, np.zeros_like(ic.v), ic.m, ic.h, rho, ic.kind, c0,
                                         RHO0, np.zeros(3), 0.1, 2)[:model.n_fluid]).max()
@@ -107,10 +108,60 @@ def test_delta_sph_leaves_the_hydrostatic_profile_alone():
     assert corrected < 1e-2 * plain
 
 
-def test_gravity_adds_g_to_fluid_only():
-    model, state, grid, ic = water_state(2)
+def test_water_forces_match_numpy_and_add_gravity():
+    """Symmetric pressure force, Monaghan viscosity (no beta) and g, against the O(N^2) sums."""
+    model, scheme, state, ic = water_state(2, seed=6, alpha=0.5)
+    for stage in ("eos", "walls", "forces"):
+        scheme.stage(stage)(state)
+    rho, p, c = (getattr(state, f).numpy() for f in ("rho_pred", "pressure", "sound_speed"))
+    expected = reference.water_forces(ic.x, ic.v, ic.m, ic.h, rho, p, c, 0.5, 2) + np.array(
+        scheme.physics.gravity)
+    got = state.accel.numpy()[:model.n_fluid]
+    viscous = reference.water_forces(ic.x, ic.v, ic.m, ic.h, rho, p, c, 0.5, 2) - \
+        reference.water_forces(ic.x, ic.v, ic.m, ic.h, rho, p, c, 0.0, 2)
+    assert np.abs(viscous[:model.n_fluid]).max() > 1e-3 * np.abs(expected).max()  # it matters
+    np.testing.assert_allclose(got, expected[:model.n_fluid], rtol=1e-10,
+                               atol=1e-12 * np.abs(expected).max())
+    assert not state.accel.numpy()[model.n_fluid:].any()  # walls do not move
+
+
+def test_water_time_step_criteria():
+    """Courant on c0 + max |v|, acceleration sqrt(h/|a|) and the viscous 0.125 h^2 / nu with
+    nu = alpha h c0 / (2 (d + 2)) (Monaghan 2005, eq. 4.7), each where it is the smallest."""
+    model, scheme, state, ic = water_state(2, seed=7, alpha=0.02)
+    h, c0, n = scheme.h, scheme.physics.c0, model.n_fluid
+    v = np.zeros((model.n, 3))
+    v[:n, 0] = 3.0
+    state.v.assign(v)
     state.accel.zero_()
-    Gravity(model, (0.0, -9.81, 0.0))(state)
-    a = state.accel.numpy()
-    np.testing.assert_array_equal(a[:model.n_fluid], np.tile([0.0, -9.81, 0.0], (model.n_fluid, 1)))
-    assert not a[model.n_fluid:].any()
+    dt, limiter = scheme.time_step(state)
+    assert limiter == "cfl" and dt == pytest.approx(0.25 * h / (c0 + 3.0), rel=1e-12)
+    accel = np.zeros((model.n, 3))
+    accel[5, 1] = 1e6
+    state.accel.assign(accel)
+    dt, limiter = scheme.time_step(state)
+    assert limiter == "force" and dt == pytest.approx(0.25 * np.sqrt(h / 1e6), rel=1e-12)
+    # with cfl 2 and alpha 1, the viscous 0.125 h^2 / nu = h / c0 is the tighter one
+    _, viscous, state, _ = water_state(2, seed=7, alpha=1.0, cfl=2.0)
+    state.accel.zero_()
+    nu = 1.0 * h * c0 / (2 * (2 + 2))
+    dt, limiter = viscous.time_step(state)
+    assert limiter == "viscous" and dt == pytest.approx(0.125 * h * h / nu, rel=1e-12)
+
+
+def test_tait_energies_integrate_the_pressure_work():
+    """The elastic energy e(rho) = int_rho0^rho P/rho'^2 drho' per unit mass (checked by
+    quadrature) and the potential energy -sum m g . x, over the fluid only."""
+    model, scheme, state, ic = water_state(2, seed=8)
+    view = scheme.host(state)
+    n = model.n_fluid
+    internal, potential = scheme.energies(view, n)
+    b = scheme.physics.tait_b
+    expected = 0.0
+    for mass, rho in zip(view["m"][:n], view["rho"][:n]):
+        r = np.linspace(RHO0, rho, 2001)
+        f = b * ((r / RHO0) ** 7 - 1) / r**2
+        expected += mass * np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(r))
+    assert internal == pytest.approx(expected, rel=1e-6) and internal > 0
+    g = np.array(scheme.physics.gravity)
+    assert potential == pytest.approx(-np.sum(view["m"][:n] * (view["x"][:n] @ g)), rel=1e-14)

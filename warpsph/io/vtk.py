@@ -32,10 +32,10 @@ class FrameWriter:
     def __init__(self, out_dir: Path):
         self.out_dir = Path(out_dir)
         self.frames_dir = self.out_dir / "frames"
-        self.frames_dir.mkdir(parents=True, exist_ok=True)
         self.entries: list[tuple[float, str]] = []
 
     def write(self, index: int, time: float, points: np.ndarray, fields: dict[str, np.ndarray]) -> Path:
+        self.frames_dir.mkdir(parents=True, exist_ok=True)
         path = self.frames_dir / f"frame_{index:05d}.vtu"
         with atomic_path(path) as tmp:
             particle_mesh(points, fields).save(tmp, binary=True)

@@ -1,7 +1,5 @@
 """Shared helpers for the kernel factories: scalar types and module names."""
 
-import functools
-
 import warp as wp
 
 from ..config import Precision, SmoothingKind
@@ -37,18 +35,3 @@ def module_name(scalar, dim: int | None = None, kind: SmoothingKind | None = Non
         parts.append(f"{dim}d")
     parts.append(precision_of(scalar).value)
     return "_".join(parts)
-
-
-@functools.cache
-def water_struct(T):
-    """Parameters of the weakly compressible scheme shared by the continuity and wall kernels."""
-
-    @wp.struct
-    class WaterParams:
-        rho0: T
-        c0: T
-        tait_b: T  # B = c0^2 rho0 / 7
-        gravity: wp.types.vector(3, T)
-        delta: T  # delta-SPH coefficient
-
-    return WaterParams

@@ -1,0 +1,144 @@
+"""The interface between the runner and a scheme.
+
+A scheme owns everything physical of one family of methods: its parameters (the physics it is
+built from), the fields of its particles, its stages (the force evaluation), the leapfrog's
+integrated scalar, its time-step criteria, its energies and what its report may claim, and the
+names its outputs give its fields. The runner owns the loop and the output cadence and calls
+only what is defined here (cf. SWIFT's per-scheme ``hydro.h`` / ``hydro_iact.h`` /
+``hydro_io.h``, and ``Solver.step`` of NVIDIA Newton):
+
+    particles = scheme.allocate(initial)
+    scheme.start(particles)                 # zero-length drift, first force evaluation
+    dt, limiter = scheme.time_step(particles)
+    scheme.step(particles, dt)              # drift, predict, forces, kick, drift
+    scheme.refresh(particles)               # density and pressure at the current positions
+    view = scheme.host(particles)           # host arrays under the common names below
+
+The common names of :meth:`Scheme.host` (what scenes' probes and references read): x, v, m, h,
+rho, pressure, sound_speed, id, kind (0 fluid, 1 wall) and, for a gas, u.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import particles as fields_
+from ..integrator import Leapfrog
+from ..kernels.smoothing import SUPPORT
+from ..particles import Field, InitialConditions, Model
+
+
+@dataclass(frozen=True)
+class Conservation:
+    """Which conservation figures mean something for a scheme, and how to read them."""
+
+    momentum: bool  # false where walls and gravity act on the fluid
+    energy: str  # "conserved" or "dissipated" (never gained)
+    note: str = ""
+
+
+class Scheme:
+    """A scheme's common machinery; subclasses set the class attributes and build their stages
+    and time step in ``__init__``."""
+
+    struct_name: str
+    fields: tuple[Field, ...]
+    #: (integrated scalar, its rate, its prediction), e.g. ("u", "du_dt", "u_pred")
+    integrated: tuple[str, str, str]
+    conservation: Conservation
+
+    def __init__(self, physics, model: Model, stages: tuple, time_step,
+                 empty: frozenset[str] = frozenset()):
+        self.physics, self.model = physics, model
+        self.stages = stages
+        self.time_step = time_step  # (particles) -> (dt, criterion)
+        self.empty = empty  # fields this configuration never reads: allocated empty
+        self.leapfrog = Leapfrog(model, self.integrated)
+        self.support = SUPPORT[physics.smoothing]
+
+    # -- particles ----------------------------------------------------------------------------
+    def initial_fields(self, ic: InitialConditions) -> dict[str, np.ndarray]:
+        """The arrays of ``ic`` by field name (what a scheme does not carry is left out)."""
+        values = {"x": ic.x, "v": ic.v, "m": ic.m, "h": ic.h, "id": np.arange(len(ic.m)),
+                  "v_pred": ic.v}
+        return {name: a for name, a in values.items() if any(f.name == name for f in self.fields)}
+
+    def allocate(self, ic: InitialConditions):
+        return fields_.allocate(self.struct_name, self.fields, self.model, self.initial_fields(ic),
+                                self.empty)
+
+    def bytes_per_particle(self) -> int:
+        return fields_.bytes_per_particle(self.fields, self.model.precision, self.empty)
+
+    def restart_fields(self) -> tuple[str, ...]:
+        return tuple(f.name for f in self.fields if f.restart and f.name not in self.empty)
+
+    def permute(self, p, order: np.ndarray) -> None:
+        fields_.permute(p, self.fields, order)
+
+    def host(self, p) -> dict[str, np.ndarray]:
+        """Host arrays (views on the CPU) in memory order under the common names."""
+        return fields_.host(p, self.fields)
+
+    def memory(self, p) -> dict[str, np.ndarray]:
+        """Every allocated field on the host, by field name (for restarts)."""
+        return fields_.host(p, self.fields)
+
+    def stage(self, name: str):
+        """The stage called ``name`` (for tests and benchmarks that run one alone)."""
+        return next(s for s in self.stages if s.name == name)
+
+    # -- the step -----------------------------------------------------------------------------
+    def derivatives(self, p) -> None:
+        for stage in self.stages:
+            stage(p)
+
+    def start(self, p) -> None:
+        """The first force evaluation, after a zero-length drift (so a and dq/dt exist)."""
+        self.leapfrog.predict(p, 0.0)
+        self.derivatives(p)
+
+    def step(self, p, dt: float) -> None:
+        """Advance by dt (DKD leapfrog, :mod:`warpsph.integrator`)."""
+        self.leapfrog.drift(p, 0.5 * dt)
+        self.leapfrog.predict(p, 0.5 * dt)
+        self.derivatives(p)
+        self.leapfrog.kick(p, dt)
+        self.leapfrog.drift(p, 0.5 * dt)
+
+    def refresh(self, p) -> None:
+        """Density, h and pressure at the current positions and velocities (for output)."""
+        self.leapfrog.predict(p, 0.0)
+        for stage in self.stages:
+            if stage.refresh_on_output:
+                stage(p)
+
+    # -- description --------------------------------------------------------------------------
+    @property
+    def kernels(self) -> list:
+        return [k for stage in self.stages for k in stage.kernels] + self.leapfrog.kernels
+
+    def stage_lines(self) -> list[str]:
+        """Every stage of one step, in execution order, for ``warpsph show``."""
+        lines = [self.leapfrog.describe_drift(first=True)]
+        lines += [f"{s.name}: {s.describe()}" for s in self.stages]
+        lines += [self.leapfrog.describe_kick(), self.leapfrog.describe_drift(first=False)]
+        return lines
+
+    def energies(self, view: dict[str, np.ndarray], n: int) -> tuple[float, float]:
+        """(internal, potential) energy of the first n (fluid) particles."""
+        raise NotImplementedError
+
+    def frame_fields(self, view: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Point data of a frame (VTK), from a host view in id order."""
+        names = {"density": "rho", "pressure": "pressure", "velocity": "v", "internal_energy": "u",
+                 "smoothing_length": "h", "mass": "m", "id": "id", "kind": "kind"}
+        return {name: view[key] for name, key in names.items() if key in view}
+
+
+def smallest(candidates: dict[str, float]) -> tuple[float, str]:
+    """(dt, criterion) of the smallest finite candidate time step."""
+    limiter = min(candidates, key=lambda k: candidates[k] if np.isfinite(candidates[k]) else np.inf)
+    return float(candidates[limiter]), limiter

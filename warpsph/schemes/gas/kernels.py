@@ -1,0 +1,291 @@
+"""The gas scheme's kernels: pair functions composed from :mod:`.terms`, folded over the
+neighbours by the one loop of :mod:`warpsph.kernels.loop`.
+
+Density (Springel & Hernquist 2002, eqs. 5-6; Price 2012, sec. 3.1): h_i solves
+    rho_i(h_i) = sum_j m_j W(|x_ij|, h_i) = m_i (eta / h_i)^d
+by Newton-Raphson on f(h) = rho(h) - m (eta/h)^d, f'(h) = drho/dh + d m (eta/h)^d / h, with a
+bounded step and a fixed-point fallback where f' <= 0. The pass that meets the tolerance gives
+rho, Omega_i = 1 + h_i / (d rho_i) sum_j m_j dW_ij/dh (Price 2012, eq. 31) and, at the final h,
+the velocity gradient (dv^a/dx^b)_i = -1 / (Omega_i rho_i) sum_j m_j v_ij^a d_b W_ij(h_i)
+(Price 2012, eq. 79), with div v its trace and |curl v| the length of its antisymmetric part
+(Monaghan 1992, eq. 4.5). The self term m_i W(0, h_i) is part of rho_i; it has no gradient.
+Each pass records in ``h_reach[j]`` the largest h_i of any i whose support holds j, so the force
+loop of j finds every i that sees it (r < support max(h_i, h_j)); the max is order-independent.
+
+Forces (Springel & Hernquist 2002, eqs. 7 and 10, f_i = 1 / Omega_i):
+    dv_i/dt = -sum_j m_j [f_i P_i/rho_i^2 grad_i W_ij(h_i) + f_j P_j/rho_j^2 grad_i W_ij(h_j)
+                           + Pi_ij grad_i Wbar_ij],
+    du_i/dt =  f_i P_i/rho_i^2 sum_j m_j v_ij . grad_i W_ij(h_i)
+               + 1/2 sum_j m_j Pi_ij v_ij . grad_i Wbar_ij   (+ conductivity),
+Wbar_ij = (W(h_i) + W(h_j)) / 2, Pi_ij Monaghan's viscosity on approaching pairs (optionally with
+the Balsara switch, on reconstructed velocities, see :mod:`.terms`), and the signal velocity for
+the Courant condition. Every pair factor is built from symmetric sums, so thread j computes the
+same value for (j, i) as thread i for (i, j), bit for bit: with equal masses the pair forces are
+exactly opposite.
+"""
+
+import functools
+
+import warp as wp
+
+from ...config import SmoothingKind
+from ...kernels.common import matrix_type, module_name, vector_type
+from ...kernels.loop import neighbour_loop
+from ...kernels.smoothing import smoothing
+from ...kernels.terms import shared_terms
+from ...particles import particle_struct
+from .particles import FIELDS
+from .terms import gas_terms
+
+
+def gas_particles(T):
+    return particle_struct("GasParticles", FIELDS, T)
+
+
+@functools.cache
+def density_struct(T):
+    @wp.struct
+    class DensityParams:
+        eta: T  # h = eta (m / rho)^(1/d)
+        tolerance: T  # relative change of h that counts as converged
+        max_iterations: int
+
+    return DensityParams
+
+
+@functools.cache
+def force_struct(T):
+    @wp.struct
+    class ForceParams:
+        alpha: T
+        beta: T
+        epsilon: T  # softening of mu_ij, 0.01
+        eta_crit: T  # reconstruction: pairs closer than eta_crit max(h_i, h_j) get less of it
+        alpha_u: T  # artificial conductivity
+
+    return ForceParams
+
+
+@functools.cache
+def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False):
+    """Kernel: adaptive-h summation density. Writes h, rho, omega, div_v, curl_v, h_reach (into
+    the buffer ``reach``), h_iterations (passes used, or -1 where the iteration did not
+    converge) and, if ``gradient``, grad_v (else div and curl are summed directly)."""
+    V, M = vector_type(T), matrix_type(T)
+    sm = smoothing(kind, dim, T)
+    shape, dshape, norm = sm.f, sm.df, sm.norm
+    support = T(sm.support)
+    d = T(float(dim))
+    inv_d = T(1.0 / dim)
+    zero = T(0.0)
+    Particles, Params = gas_particles(T), density_struct(T)
+
+    @wp.struct
+    class DensitySelf:
+        v: V
+        h: T
+        inv_h: T
+        reach: wp.array(dtype=T)
+
+    @wp.struct
+    class DensitySums:
+        f: T  # sum m_j f(q)
+        dh: T  # sum m_j (d f + q f')
+        div: T  # -sum m_j f'/r v_ij . x_ij (or, with ``gradient``, the outer product)
+        curl: V
+        grad: M
+
+    @wp.func
+    def density_pair(p: Particles, params: Params, me: DensitySelf, j: int, dx: V, r2: T,
+                     acc: DensitySums) -> DensitySums:
+        """Sums of m_j f(q), m_j (d f + q f') and -m_j f'/r v_ij x_ij^T (or its trace and
+        antisymmetric part): the factors sigma/h^d and 1/h are applied once, after the loop."""
+        r = wp.sqrt(r2)
+        q = r * me.inv_h
+        fq = shape(q)
+        dfq = dshape(q)
+        mj = p.m[j]
+        acc.f += mj * fq
+        acc.dh += mj * (d * fq + q * dfq)
+        wp.atomic_max(me.reach, j, me.h)
+        if r > zero:
+            g = mj * dfq / r
+            dv = me.v - p.v_pred[j]
+            if wp.static(gradient):
+                acc.grad -= g * wp.outer(dv, dx)
+            else:
+                acc.div -= g * wp.dot(dv, dx)
+                acc.curl += g * wp.cross(dv, dx)
+        return acc
+
+    loop = neighbour_loop(density_pair, Particles, Params, DensitySelf, DensitySums, T)
+
+    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
+    def summation_density(offset: int, grid: wp.uint64, p: Particles, params: Params,
+                          reach: wp.array(dtype=T)):
+        i = wp.tid() + offset
+        xi = p.x[i]
+        mi = p.m[i]
+        hi = p.h[i]
+        me = DensitySelf()
+        me.v = p.v_pred[i]
+        me.reach = reach
+        sums = DensitySums()
+        rho_i = zero
+        drho_dh = zero
+        used = int(-1)
+        for it in range(params.max_iterations):
+            me.h = hi
+            me.inv_h = T(1.0) / hi
+            sums = loop(grid, p, params, me, xi, support * hi, DensitySums())
+            w_norm = norm(me.inv_h)
+            rho_i = w_norm * sums.f
+            drho_dh = -w_norm * me.inv_h * sums.dh
+            rho_h = mi * wp.pow(params.eta / hi, d)
+            f = rho_i - rho_h
+            fp = drho_dh + d * rho_h / hi
+            h_new = params.eta * wp.pow(mi / rho_i, inv_d)
+            if fp > zero:
+                h_new = hi - f / fp
+            h_new = wp.clamp(h_new, T(0.8) * hi, T(1.25) * hi)
+            if wp.abs(h_new - hi) <= params.tolerance * hi:
+                used = it + 1
+                break
+            hi = h_new
+        scale = norm(me.inv_h) * me.inv_h
+        om = T(1.0) + hi / (d * rho_i) * drho_dh
+        p.h[i] = hi
+        p.rho[i] = rho_i
+        p.omega[i] = om
+        if wp.static(gradient):
+            grad = sums.grad * scale / (om * rho_i)
+            p.grad_v[i] = grad
+            p.div_v[i] = wp.trace(grad)
+            p.curl_v[i] = wp.length(V(grad[2, 1] - grad[1, 2], grad[0, 2] - grad[2, 0],
+                                      grad[1, 0] - grad[0, 1]))
+        else:
+            p.div_v[i] = sums.div * scale / (om * rho_i)
+            p.curl_v[i] = wp.length(sums.curl * scale) / (om * rho_i)
+        p.h_iterations[i] = used
+
+    return summation_density
+
+
+@functools.cache
+def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: bool,
+                 conduction: bool):
+    """Kernel: accelerations, du/dt and signal velocities (gather over j; see the module)."""
+    V, M = vector_type(T), matrix_type(T)
+    sm = smoothing(kind, dim, T)
+    dshape, norm = sm.df, sm.norm
+    support = T(sm.support)
+    zero, half = T(0.0), T(0.5)
+    Particles, Params = gas_particles(T), force_struct(T)
+    shared, gas = shared_terms(T), gas_terms(T)
+
+    @wp.struct
+    class ForceSelf:
+        v: V
+        h: T
+        inv_h: T
+        dw_norm: T  # dW/dr(h_i) = dw_norm f'(r / h_i)
+        rho: T
+        c: T
+        a: T  # P_i / (Omega_i rho_i^2)
+        f: T  # Balsara factor
+        u: T
+        grad: M
+
+    @wp.struct
+    class ForceSums:
+        accel: V
+        du_pressure: T
+        du_viscous: T
+        du_conduction: T
+        v_signal: T
+
+    @wp.func
+    def force_pair(p: Particles, params: Params, me: ForceSelf, j: int, dx: V, r2: T,
+                   acc: ForceSums) -> ForceSums:
+        hj = p.h[j]
+        r_max = support * wp.max(me.h, hj)
+        if r2 > zero and r2 < r_max * r_max:  # no loads or root beyond every support
+            r = wp.sqrt(r2)
+            inv_hj = T(1.0) / hj
+            rho_j = p.rho[j]
+            cj = p.sound_speed[j]
+            a_j = p.pressure[j] / (p.omega[j] * rho_j * rho_j)
+            dwi = me.dw_norm * dshape(r * me.inv_h)
+            dwj = norm(inv_hj) * inv_hj * dshape(r * inv_hj)
+            dw_mean = half * (dwi + dwj)
+            dv = me.v - p.v_pred[j]
+            vr = wp.dot(dv, dx)
+            vr_visc = vr  # v_ij . x_ij, or its value reconstructed at the midpoint
+            if wp.static(reconstruct):
+                vr_visc = gas.reconstructed_vr(dv, dx, me.grad, p.grad_v[j], r, wp.max(me.h, hj),
+                                               params.eta_crit)
+            visc = zero
+            if vr < zero and vr_visc < zero:
+                mu = shared.monaghan_mu(vr_visc, r, half * (me.h + hj), params.epsilon)
+                visc = shared.monaghan_viscosity(mu, me.c, cj, me.rho, rho_j, params.alpha,
+                                                 params.beta)
+                if wp.static(balsara):
+                    visc = visc * half * (me.f + gas.balsara_factor(p.div_v[j], p.curl_v[j], cj, hj))
+            acc.v_signal = wp.max(acc.v_signal, shared.signal_velocity(me.c, cj, vr, r))
+            mj = p.m[j]
+            s = gas.grad_h_pressure(me.a, a_j, dwi, dwj) + visc * dw_mean
+            acc.accel -= dx * (mj * s / r)
+            acc.du_pressure += mj * dwi * vr / r
+            acc.du_viscous += mj * visc * dw_mean * vr / r
+            if wp.static(conduction):
+                acc.du_conduction += gas.conduction(mj, vr, r, me.u, p.u_pred[j], me.rho, rho_j,
+                                                    dw_mean)
+        return acc
+
+    loop = neighbour_loop(force_pair, Particles, Params, ForceSelf, ForceSums, T)
+
+    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
+    def gas_forces(offset: int, grid: wp.uint64, p: Particles, params: Params):
+        i = wp.tid() + offset
+        me = ForceSelf()
+        me.v = p.v_pred[i]
+        me.h = p.h[i]
+        me.inv_h = T(1.0) / me.h
+        me.dw_norm = norm(me.inv_h) * me.inv_h
+        me.rho = p.rho[i]
+        me.c = p.sound_speed[i]
+        me.a = p.pressure[i] / (p.omega[i] * me.rho * me.rho)
+        me.f = T(1.0)
+        if wp.static(balsara):
+            me.f = gas.balsara_factor(p.div_v[i], p.curl_v[i], me.c, me.h)
+        if wp.static(conduction):
+            me.u = p.u_pred[i]
+        if wp.static(reconstruct):
+            me.grad = p.grad_v[i]
+        sums = ForceSums()
+        sums.v_signal = me.c + me.c
+        sums = loop(grid, p, params, me, p.x[i], support * p.h_reach[i], sums)
+        du = me.a * sums.du_pressure + half * sums.du_viscous
+        if wp.static(conduction):
+            du = du + params.alpha_u * sums.du_conduction
+        p.accel[i] = sums.accel
+        p.du_dt[i] = du
+        p.v_signal[i] = sums.v_signal
+
+    return gas_forces
+
+
+@functools.cache
+def eos_kernel(T):
+    """Ideal gas P = (gamma - 1) rho u, c = sqrt(gamma (gamma - 1) u) (e.g. Springel 2010,
+    eq. 4), on the internal energy predicted to the force evaluation."""
+    Particles = gas_particles(T)
+
+    @wp.kernel(module=module_name(T), enable_backward=False)
+    def ideal_gas(offset: int, p: Particles, gamma: T):
+        i = wp.tid() + offset
+        ui = p.u_pred[i]
+        p.pressure[i] = (gamma - T(1.0)) * p.rho[i] * ui
+        p.sound_speed[i] = wp.sqrt(gamma * (gamma - T(1.0)) * ui)
+
+    return ideal_gas

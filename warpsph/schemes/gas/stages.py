@@ -1,0 +1,107 @@
+"""The gas scheme's stages: a launcher around one kernel each."""
+
+from __future__ import annotations
+
+import numpy as np
+import warp as wp
+
+from ...errors import SimulationError
+from ...launch import PerWorker
+from ...particles import Model
+from ..stages import BuildNeighbourGrid
+from .kernels import density_kernel, density_struct, eos_kernel, force_kernel, force_struct
+from .parameters import GasPhysics
+
+
+class AdaptiveSummationDensity:
+    name = "density"
+    refresh_on_output = True
+
+    def __init__(self, model: Model, physics: GasPhysics, grid: BuildNeighbourGrid):
+        self.model, self.physics, self.grid = model, physics, grid.grid
+        self.kernel = density_kernel(physics.smoothing, model.dim, model.scalar,
+                                     gradient=physics.reconstruct)
+        self.kernels = (self.kernel,)
+        T = model.scalar
+        p = density_struct(T)()
+        p.eta, p.tolerance = T(physics.eta), T(physics.h_tolerance)
+        p.max_iterations = physics.h_max_iterations
+        self.params = p
+        n_extra = model.launch.workers(model.n) - 1  # threads a launch over n really uses
+        #: h_reach is the kernel's one scatter (a running maximum): one buffer per extra thread
+        self.reach_buffers = [wp.zeros(model.n, dtype=T, device=model.device)
+                              for _ in range(n_extra)]
+
+    def describe(self) -> str:
+        ph = self.physics
+        return (f"summation density, h = {ph.eta} (m/rho)^(1/d) by Newton iteration "
+                f"(tolerance {ph.h_tolerance}, at most {ph.h_max_iterations} passes), grad-h Omega, "
+                + ("velocity gradient (div v, curl v)" if ph.reconstruct else "div v, curl v"))
+
+    def __call__(self, p) -> None:
+        reach = [p.h_reach, *self.reach_buffers]
+        for buffer in reach:
+            buffer.zero_()
+        self.model.launch(self.kernel, self.model.n,
+                          [self.grid.id, p, self.params, PerWorker(reach)])
+        if self.model.launch.workers(self.model.n) > 1:
+            combined = p.h_reach.numpy()  # CPU only: a view that writes through
+            for buffer in self.reach_buffers:
+                np.maximum(combined, buffer.numpy(), out=combined)
+        failed = np.flatnonzero(p.h_iterations.numpy() < 0)
+        if failed.size:
+            ids = p.id.numpy()[failed]
+            raise SimulationError(
+                f"smoothing-length iteration did not converge in {self.physics.h_max_iterations} "
+                f"passes for {failed.size} particle(s), ids {ids[:10].tolist()}")
+
+
+class IdealGasEOS:
+    name = "eos"
+    refresh_on_output = True
+
+    def __init__(self, model: Model, physics: GasPhysics):
+        self.model, self.gamma = model, physics.gamma
+        self.kernel = eos_kernel(model.scalar)
+        self.kernels = (self.kernel,)
+
+    def describe(self) -> str:
+        return f"ideal gas P = (gamma-1) rho u, c = sqrt(gamma (gamma-1) u), gamma = {self.gamma:g}"
+
+    def __call__(self, p) -> None:
+        self.model.launch(self.kernel, self.model.n, [p, self.model.scalar(self.gamma)],
+                          split=False)
+
+
+class GasForces:
+    """Symmetric pressure force with grad-h terms, Monaghan viscosity, energy equation."""
+
+    name = "forces"
+    refresh_on_output = False
+
+    def __init__(self, model: Model, physics: GasPhysics, grid: BuildNeighbourGrid):
+        self.model, self.physics, self.grid = model, physics, grid.grid
+        self.kernel = force_kernel(physics.smoothing, model.dim, model.scalar, physics.balsara,
+                                   physics.reconstruct, physics.conduction > 0.0)
+        self.kernels = (self.kernel,)
+        T = model.scalar
+        p = force_struct(T)()
+        p.alpha, p.beta, p.epsilon = T(physics.alpha), T(physics.beta), T(0.01)
+        # the mean particle spacing in units of h (h = eta dx)
+        p.eta_crit = T(1.0 / physics.eta if physics.reconstruct else 0.0)
+        p.alpha_u = T(physics.conduction)
+        self.params = p
+
+    def describe(self) -> str:
+        ph = self.physics
+        switch = " with Balsara switch" if ph.balsara else ""
+        if ph.reconstruct:
+            switch += (", on velocities reconstructed to the pair midpoint (van Leer limiter; "
+                       "Frontiere et al. 2017)")
+        heat = (f", artificial conductivity alpha_u = {ph.conduction:g} (Price 2008)"
+                if ph.conduction > 0.0 else "")
+        return (f"symmetric pressure force with grad-h terms, Monaghan viscosity alpha = "
+                f"{ph.alpha:g}, beta = {ph.beta:g}{switch}, energy equation du/dt{heat}")
+
+    def __call__(self, p) -> None:
+        self.model.launch(self.kernel, self.model.n, [self.grid.id, p, self.params])

@@ -1,0 +1,79 @@
+"""The water scheme's parameters: every default written once, here.
+
+:class:`WaterNumerics` is what a free-surface scene inherits; :class:`WaterPhysics` adds what the
+scene decides (dimension, water height, particle spacing) and the constants that follow: the
+speed of sound c0, gravity, the Tait constant B = c0^2 rho0 / 7 and the fixed h.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+from ...config import SmoothingKind, param
+from ...kernels.smoothing import SUPPORT
+
+
+@dataclass(frozen=True)
+class WaterNumerics:
+    """Numerical parameters shared by the free-surface (weakly compressible) scenes."""
+
+    smoothing: SmoothingKind = param(SmoothingKind.WENDLAND_C2, "smoothing function: "
+                                     + ", ".join(k.value for k in SmoothingKind))
+    eta: float = param(1.5, "fixed h = eta (m/rho0)^(1/d) = eta dx", gt=0.5, le=3.0)
+    alpha: float = param(0.02, "Monaghan viscosity alpha (no beta)", ge=0.0, le=1.0)
+    delta: float = param(0.1, "delta-SPH density diffusion coefficient", ge=0.0, le=1.0)
+    c0_factor: float = param(10.0, "c0 = c0_factor sqrt(2 g H), H the water height", gt=1.0)
+    cfl: float = param(0.25, "Courant factor on h / (c0 + max |v|) (stable below ~0.4)", gt=0.0,
+                       le=10.0)
+    force_factor: float = param(0.25, "factor of the acceleration criterion sqrt(h/|a|)", gt=0.0,
+                                le=1.0)
+    rho0: float = param(1000.0, "reference density", "kg/m^d", gt=0.0)
+    g: float = param(9.81, "gravity", "m/s^2", gt=0.0)
+
+    def water_physics(self, dim: int, height: float, dx: float) -> WaterPhysics:
+        """The physics of a scene with these numerics, water ``height`` deep at rest, particles
+        ``dx`` apart."""
+        numerics = {f.name: getattr(self, f.name) for f in dataclasses.fields(WaterNumerics)}
+        return WaterPhysics(dim=dim, height=height, dx=dx, **numerics)
+
+    def wall_layers(self) -> int:
+        """Enough wall layers to fill the kernel support of a fluid particle at the wall."""
+        return math.ceil(SUPPORT[self.smoothing] * self.eta - 1e-9)
+
+
+@dataclass(frozen=True, kw_only=True)
+class WaterPhysics(WaterNumerics):
+    """Free-surface water: Tait EOS, continuity density with delta-SPH, walls, gravity."""
+
+    dim: int
+    height: float  # H of c0 = c0_factor sqrt(2 g H)
+    dx: float  # particle spacing
+    c0: float = field(init=False)
+    gravity: tuple[float, float, float] = field(init=False)  # -g along the last axis in use
+
+    def __post_init__(self):
+        gravity = [0.0, 0.0, 0.0]
+        gravity[self.dim - 1] = -self.g
+        object.__setattr__(self, "c0", self.c0_factor * math.sqrt(2.0 * self.g * self.height))
+        object.__setattr__(self, "gravity", tuple(gravity))
+
+    @property
+    def tait_b(self) -> float:
+        """B of the Tait equation P = B ((rho/rho0)^7 - 1): c0^2 rho0 / 7."""
+        return self.c0**2 * self.rho0 / 7.0
+
+    @property
+    def h(self) -> float:
+        """The fixed smoothing length, eta dx."""
+        return self.eta * self.dx
+
+    def hydrostatic_density(self, depth):
+        """Density of water at rest ``depth`` below a free surface (inverse Tait)."""
+        return self.rho0 * (1.0 + self.rho0 * self.g * depth / self.tait_b) ** (1.0 / 7.0)
+
+    def scheme(self, model):
+        from .scheme import WaterScheme
+
+        return WaterScheme(self, model)

@@ -1,0 +1,18 @@
+"""The fields of a water particle (fluid and wall); h is fixed and uniform (a parameter)."""
+
+from ...particles import Element, Field, scalar, vector
+
+FIELDS = (
+    vector("x", "position", restart=True),
+    vector("v", "velocity", restart=True),
+    scalar("m", "mass", restart=True),
+    Field("id", Element.INT, "particle id, fixed at creation", restart=True),
+    Field("kind", Element.INT, "0 fluid, 1 wall", restart=True),
+    scalar("rho", "density, integrated by the continuity equation (fluid)", restart=True),
+    scalar("pressure", "Tait pressure (fluid), extrapolated (walls)"),
+    scalar("sound_speed", "sound speed"),
+    vector("accel", "dv/dt of the last force evaluation", restart=True),
+    scalar("drho_dt", "D rho / Dt of the last force evaluation", restart=True),
+    vector("v_pred", "velocity predicted to the force evaluation"),
+    scalar("rho_pred", "density predicted to the force evaluation (fluid), wall density"),
+)

@@ -1,0 +1,40 @@
+"""The water scheme's pair terms, one ``@wp.func`` each, over scalar type T (x_ij = x_i - x_j,
+grad_i W_ij = dW x_ij / r; Monaghan's viscosity is shared: :mod:`warpsph.kernels.terms`)."""
+
+import functools
+from types import SimpleNamespace
+
+import warp as wp
+
+from ...kernels.common import vector_type
+
+
+@functools.cache
+def water_terms(T) -> SimpleNamespace:
+    V = vector_type(T)
+
+    @wp.func
+    def continuity(m_j: T, v_ij: V, grad_w: V) -> T:
+        """One pair's D rho_i / Dt = sum_j m_j v_ij . grad_i W_ij (Monaghan 1992, eq. 3.4)."""
+        return m_j * wp.dot(v_ij, grad_w)
+
+    @wp.func
+    def delta_sph(rho_i: T, rho_j: T, m_j: T, dx: V, r: T, grad_w: V, h: T, rho0: T, b: T,
+                  g: V) -> T:
+        """One pair's density diffusion (Molteni & Colagrossi 2009, eq. 8) with the hydrostatic
+        correction of Fourtakas et al. (2019), eq. 9:
+            2 (rho_j - rho_i - rho^H_ji) x_ji . grad_i W_ij / (r^2 + 0.01 h^2) m_j / rho_j,
+            rho^H_ji = rho0 ((1 + rho0 g . x_ji / B)^(1/7) - 1);
+        the sum is multiplied by delta h c0."""
+        rho_h = rho0 * (wp.pow(T(1.0) + rho0 * wp.dot(g, -dx) / b, T(1.0 / 7.0)) - T(1.0))
+        return T(2.0) * (rho_j - rho_i - rho_h) * wp.dot(-dx, grad_w) / (
+            r * r + T(0.01) * h * h) * m_j / rho_j
+
+    @wp.func
+    def symmetric_pressure(a_i: T, a_j: T, dw: T) -> T:
+        """The pressure part of dv_i/dt = -sum_j m_j s_ij x_ij / r,
+        s_ij = (P_i / rho_i^2 + P_j / rho_j^2) dW (Monaghan 1994, eq. 2.6), a_i = P_i/rho_i^2."""
+        return a_i * dw + a_j * dw
+
+    return SimpleNamespace(continuity=continuity, delta_sph=delta_sph,
+                           symmetric_pressure=symmetric_pressure)
