@@ -4,13 +4,12 @@ One plotter serves the whole series: the actors are created once and only their 
 from frame to frame, so a series renders at the speed of VTK.
 
 What a frame shows (see :func:`render_run`): 1-D and 2-D runs face-on, every particle; 3-D gas
-runs (an ideal gas filling its box: shock tube, Sedov, Noh) cut open at the centre, the octant
-facing the viewer removed, so the inside (the blast shell) is seen on the three cut faces; 3-D
-liquid runs (dam break, hydrostatic) their free surface, reconstructed from the fluid particles
-with splashsurf (``pip install warpsph[render3d]``) or, without it, the fluid particles, whose
-outer layer is the surface; the tank's wall particles faint. Every frame has the time with its
-unit, axes with ticks and the unit of length, and a colour bar titled with the field and its
-unit (:class:`warpsph.units.Units`).
+runs (Sedov, Noh) cut open at the centre, the octant facing the viewer removed, so the inside
+(the blast shell) is seen on the three cut faces; 3-D liquid runs (dam break, hydrostatic) their
+free surface, reconstructed from the fluid particles with splashsurf (``pip install
+warpsph[render3d]``) or, without it, the fluid particles, whose outer layer is the surface; the
+tank's far walls faint. Every frame has the time with its unit, axes with ticks and the unit of
+length, and a colour bar titled with the field and its unit (:class:`warpsph.units.Units`).
 """
 
 from __future__ import annotations
@@ -421,8 +420,8 @@ def render_run(run_dir: Path, field: str = "density", every: int = 1,
 
     3-D runs are seen isometrically, from +x +y +z; ``view`` says how ("auto" picks by scene):
 
-    * "cut" (auto for a gas, whose ``config.json`` physics has ``gamma``: a gas fills its box,
-      so its outside is uniform): the box around the fluid with the octant facing the viewer
+    * "cut" (auto for a gas, whose ``config.json`` physics has ``gamma``: its outside shows
+      little of what happens inside): the box around the fluid with the octant facing the viewer
       (beyond the centre of the fluid's initial bounding box in x, y and z) cut away, its faces
       coloured by the nearest fluid particle (:func:`_nearest`; left out farther than that
       particle's h, outside the gas) and outlined in black. The three cut faces show the inside
@@ -430,10 +429,14 @@ def render_run(run_dir: Path, field: str = "density", every: int = 1,
       the inner corner.
     * "surface" (auto for a liquid, where pysplashsurf is installed): the free surface that
       splashsurf reconstructs from the fluid particles (:func:`_surface`), coloured by the
-      Shepard average of the field; the walls' particles faint. Without pysplashsurf,
-      "particles".
+      Shepard average of the field. Without pysplashsurf, "particles".
     * "particles": every fluid particle as a sphere (for a liquid, the outer layer is its free
-      surface); the walls' particles faint.
+      surface).
+
+    With "surface" and "particles" the wall particles between the camera and the fluid are left
+    out (beyond the fluid's extent over the series in +x or +y, above its bottom), the others
+    drawn faint (see-through grey). Without a ``config.json`` a run with walls counts as a
+    liquid, one without as a gas.
     """
     import pyvista as pv
 
