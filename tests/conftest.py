@@ -1,5 +1,6 @@
 """Shared fixtures: Warp initialised once, quietly; scene runs shared between tests."""
 
+import os
 import warnings
 
 import pytest
@@ -11,6 +12,7 @@ wp.config.log_level = wp.LOG_WARNING
 warnings.filterwarnings("ignore", message=".*CUDA.*")
 wp.init()
 wp.set_device(DEVICE)  # arrays a test makes without naming a device land there too
+os.environ["WARPSPH_DEVICE"] = DEVICE  # the default --device of the command line, subprocesses too
 
 
 @pytest.fixture(scope="session")

@@ -191,3 +191,15 @@ def test_an_error_inside_a_scene_scripts_setup_is_one_line_with_file_and_line(tm
     assert err.startswith("Traceback") and "return 1 / (p.n - 3)" in err
     assert err.splitlines()[-1].startswith("warpsph: error: scene script")
     assert not out.exists()
+
+
+def test_particles_that_do_not_fit_in_memory_are_refused_before_anything(tmp_path, capsys,
+                                                                      monkeypatch):
+    from warpsph import runner
+
+    monkeypatch.setattr(runner, "available_memory", lambda device: 1e5)  # 100 kB free
+    out = tmp_path / "never"
+    assert main(["run", "sedov", "--set", "dim=2", "--set", "n=40", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "1600 particles need about" in err and "GiB available" in err
+    assert not out.exists()

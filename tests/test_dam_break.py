@@ -82,9 +82,20 @@ def test_dam_break_outputs_probes_and_walls(scene_run):
         assert f.readline().strip() == "t,front_x,column_height"
     assert len(list(csv.DictReader(open(out / "probes.csv")))) == 21
     header, groups = read_snapshot(out / "snapshots" / "snapshot_00020.h5")
-    n_fluid, n_wall = header["NumPart_Total"]
+    n_fluid, n_wall = header["NumPart_Total"][:2]
     assert n_fluid == 25 * 50 and n_wall > 0 and n_fluid + n_wall == report["n_particles"]
-    walls = groups["Boundary"]
+    assert "InternalEnergy" not in groups["PartType0"]  # water carries no internal energy
+    walls = groups["PartType1"]
     assert walls["Coordinates"].shape == (n_wall, 3)
     assert (walls["Pressure"] >= 0).all() and walls["Pressure"].max() > 1000 * 9.81 * 0.1
     assert (walls["Velocities"] == 0).all()
+
+
+def test_dam_break_report_claims_only_what_applies(scene_run):
+    """Gravity and the walls act on the water: no momentum figure; the energy is dissipated
+    (never gained) and the report says so."""
+    report, _ = scene_run("dam-break", COARSE, outputs=20)
+    c = report["conservation"]
+    assert "momentum_rel_error" not in c and "momentum_rel_error_max" not in c
+    assert c["energy"] == "dissipated" and "momentum is not conserved" in c["definitions"]
+    assert c["energy_rel_growth_max"] <= 1e-6 < c["energy_rel_change"]  # lost, never gained

@@ -10,6 +10,8 @@ from warpsph.launch import MIN_CHUNK, chunks
 from warpsph.runner import run_scene
 from warpsph.scene import load_scene
 
+from .device import DEVICE
+
 
 def test_chunks_cover_the_range_once():
     for start, stop, parts in ((0, 10, 3), (5, 6, 4), (100, 10_000, 7), (0, 8, 8)):
@@ -23,12 +25,13 @@ def test_chunks_cover_the_range_once():
 def final_snapshot(out, scene_name, sets, **options):
     """Run a scene into ``out`` with these run options: its report and its last snapshot."""
     scene = load_scene(scene_name)
-    options = RunOptions(quiet=True, **options)
+    options = RunOptions(device=DEVICE, quiet=True, **options)
     result = run_scene(scene, apply_overrides(scene.defaults(), sets), options, out)
     assert result.ok, result.status
     return result.report, read_snapshot(out / "snapshots" / f"snapshot_{options.outputs:05d}.h5")[1]
 
 
+@pytest.mark.skipif(DEVICE != "cpu", reason="launches split over CPU threads only")
 @pytest.mark.parametrize("scene_name,sets,precision", [
     # adaptive h (the per-thread h_reach buffers), energy equation: 2500 particles
     ("sedov", ["dim=2", "n=50", "t_end=0.02"], Precision.FLOAT32),

@@ -40,7 +40,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, help="output directory (default runs/<scene>-<time>)")
     run.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
                      help="override a scene parameter (repeatable)")
-    run.add_argument("--device", default="cpu", help="cpu or cuda:N")
+    run.add_argument("--device", default=os.environ.get("WARPSPH_DEVICE", "cpu"),
+                     help="cpu or cuda:N (default: $WARPSPH_DEVICE, else cpu)")
     run.add_argument("--precision", choices=[p.value for p in Precision], default="float32")
     run.add_argument("--outputs", type=int, default=20,
                      help="frames/snapshots at K+1 evenly spaced times (default 20)")
@@ -69,7 +70,8 @@ def _parser() -> argparse.ArgumentParser:
     study.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE")
     study.add_argument("--out", type=Path, help="output directory (default runs/study-<scene>-<time>)")
     study.add_argument("--precision", choices=[p.value for p in Precision], default="float32")
-    study.add_argument("--device", default="cpu")
+    study.add_argument("--device", default=os.environ.get("WARPSPH_DEVICE", "cpu"),
+                       help="cpu or cuda:N (default: $WARPSPH_DEVICE, else cpu)")
     study.add_argument("--repeat", type=int, default=1, help="runs per value; median stepping time")
     study.add_argument("--overwrite", action="store_true")
     study.add_argument("--quiet", action="store_true")

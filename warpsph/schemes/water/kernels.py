@@ -55,9 +55,8 @@ def tait_kernel(T):
         i = wp.tid() + offset
         s = p.rho_pred[i] / params.rho0
         s3 = s * s * s
-        c0 = params.c0
-        p.pressure[i] = c0 * c0 * params.rho0 / T(7.0) * (s3 * s3 * s - T(1.0))
-        p.sound_speed[i] = c0 * s3
+        p.pressure[i] = params.tait_b * (s3 * s3 * s - T(1.0))
+        p.sound_speed[i] = params.c0 * s3
 
     return tait
 
