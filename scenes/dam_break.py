@@ -21,6 +21,7 @@ from warpsph.cli import script_main
 from warpsph.config import ConfigError, param
 from warpsph.exact.experiments import martin_moyce_front
 from warpsph.geometry import lattice, tank_domain, tank_walls
+from warpsph.probes import Highest
 from warpsph.scene import Scene, SceneSetup
 from warpsph.schemes.water import WaterNumerics, water_initial
 from warpsph.units import SI
@@ -40,16 +41,11 @@ class DamBreakParams(WaterNumerics):
     t_end: float = param(0.68, "end time (T = t sqrt(2 g/a) = 3.07 at the defaults)", "s", gt=0.0)
 
 
-@dataclass(frozen=True)
-class FrontProbe:
-    dx: float
-    dim: int
-
-    def __call__(self, host: dict[str, np.ndarray], n_fluid: int) -> dict:
-        x = host["x"][:n_fluid].astype(np.float64)
-        at_wall = x[:, 0] < self.dx
-        height = float(x[at_wall, self.dim - 1].max()) + 0.5 * self.dx if at_wall.any() else 0.0
-        return {"front_x": float(x[:, 0].max()) + 0.5 * self.dx, "column_height": height}
+def front_probes(dx: float, dim: int) -> tuple:
+    """The surge front (the leading edge of the furthest fluid particle, its centre + dx/2) and
+    the column's height at the wall behind it (its particles with x < dx)."""
+    return (Highest("front_x", axis=0, offset=0.5 * dx),
+            Highest("column_height", axis=dim - 1, offset=0.5 * dx, below_axis=0, below=dx))
 
 
 @dataclass(frozen=True)
@@ -149,7 +145,7 @@ def setup(p: DamBreakParams) -> SceneSetup:
     walls = tank_walls(tank, p.dx, p.wall_layers(), d)
     ic = water_initial(physics, fluid, walls, surface=H)
     reference = MartinMoyceReference(a=a, g=p.g, n_squared=H / a)
-    return SceneSetup(ic, physics, p.t_end, reference, probes=FrontProbe(p.dx, d),
+    return SceneSetup(ic, physics, p.t_end, reference, probes=front_probes(p.dx, d),
                       domain=tank_domain(tank, p.wall_layers() * p.dx, d))
 
 

@@ -16,6 +16,7 @@ import numpy as np
 from warpsph.cli import script_main
 from warpsph.config import ConfigError, param
 from warpsph.geometry import lattice, tank_domain, tank_walls
+from warpsph.probes import FastestSpeed, Highest
 from warpsph.scene import Scene, SceneSetup
 from warpsph.schemes.water import WaterNumerics, water_initial
 from warpsph.units import SI
@@ -29,17 +30,6 @@ class HydrostaticParams(WaterNumerics):
     tank_length: float = param(1.0, "tank length (and width in 3-D)", "m", gt=0.0)
     dx: float = param(0.02, "particle spacing", "m", gt=0.0)
     t_end: float = param(2.0, "end time", "s", gt=0.0)
-
-
-@dataclass(frozen=True)
-class HydrostaticProbe:
-    dx: float
-    dim: int
-
-    def __call__(self, host: dict[str, np.ndarray], n_fluid: int) -> dict:
-        x = host["x"][:n_fluid].astype(np.float64)
-        v = np.linalg.norm(host["v"][:n_fluid].astype(np.float64), axis=1)
-        return {"v_max": float(v.max()), "surface": float(x[:, self.dim - 1].max()) + 0.5 * self.dx}
 
 
 @dataclass(frozen=True)
@@ -98,7 +88,7 @@ def setup(p: HydrostaticParams) -> SceneSetup:
     walls = tank_walls(size[:-1] + [1.5 * p.depth], p.dx, p.wall_layers(), d)
     ic = water_initial(physics, fluid, walls, surface=p.depth)
     ref = HydrostaticReference(p.depth, p.rho0, p.g, p.eta * p.dx, p.dx, d)
-    return SceneSetup(ic, physics, p.t_end, ref, probes=HydrostaticProbe(p.dx, d),
+    return SceneSetup(ic, physics, p.t_end, ref, probes=(FastestSpeed("v_max"), Highest("surface", axis=d - 1, offset=0.5 * p.dx)),
                       domain=tank_domain(size, p.wall_layers() * p.dx, d))
 
 

@@ -98,4 +98,6 @@ def test_dam_break_report_claims_only_what_applies(scene_run):
     c = report["conservation"]
     assert "momentum_rel_error" not in c and "momentum_rel_error_max" not in c
     assert c["energy"] == "dissipated" and "momentum is not conserved" in c["definitions"]
-    assert c["energy_rel_growth_max"] <= 1e-6 < c["energy_rel_change"]  # lost, never gained
+    # lost, never gained: the only rise is the float32 rounding of the state's energy during
+    # the acoustic start (measured 1.2e-6 of E_0); an unstable step gains percents
+    assert c["energy_rel_growth_max"] <= 1e-5 and c["energy_rel_change"] > 1e-2

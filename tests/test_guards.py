@@ -26,8 +26,8 @@ def run_with_injection(out, field, index, value, at_step=12, precision=Precision
     step_once = sim.scheme.step
     calls = []
 
-    def step(particles, dt):
-        step_once(particles, dt)
+    def step(particles):
+        step_once(particles)
         calls.append(1)
         if len(calls) == at_step:
             values = getattr(particles, field).numpy()

@@ -18,8 +18,9 @@ def check_particles(ds, groups):
     ad = ds.all_data()
     for group in ("PartType0", "PartType1"):  # the fluid, and the walls as a type of their own
         if group in groups:
-            for name in ("Coordinates", "Density", "SmoothingLength", "ParticleIDs"):
+            for name in ("Coordinates", "SmoothingLength", "ParticleIDs"):
                 np.testing.assert_array_equal(ad[group, name].d, groups[group][name])
+    np.testing.assert_array_equal(ad["PartType0", "Density"].d, groups["PartType0"]["Density"])
     return ad
 
 

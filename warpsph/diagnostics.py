@@ -42,20 +42,11 @@ class DiagnosticsRow:
     h_max: float
 
     @classmethod
-    def of(cls, view: dict[str, np.ndarray], n_fluid: int, energies, step: int, t: float,
-           dt: float, limiter: str) -> DiagnosticsRow:
-        """Totals over the fluid (the first ``n_fluid`` particles of a host view);
-        ``energies(view, n)`` gives the scheme's (internal, potential) energy."""
-        m = view["m"][:n_fluid].astype(np.float64)
-        v = view["v"][:n_fluid].astype(np.float64)
-        rho, h = view["rho"][:n_fluid], view["h"][:n_fluid]
-        p = m @ v
-        kinetic = 0.5 * float(m @ np.einsum("ij,ij->i", v, v))
-        internal, potential = energies(view, n_fluid)
-        return cls(step, t, dt, limiter, float(m.sum()), *map(float, p),
-                   float(m @ np.linalg.norm(v, axis=1)), kinetic, internal, potential,
-                   kinetic + internal + potential,
-                   float(rho.min()), float(rho.max()), float(h.min()), float(h.max()))
+    def from_summary(cls, s, step: int, dt: float, limiter: str) -> DiagnosticsRow:
+        """The row of a step report (warpsph.step_report.Summary): sums on the device."""
+        return cls(step, s.t, dt, limiter, s.mass, *s.momentum, s.momentum_abs_sum,
+                   s.kinetic_energy, s.internal_energy, s.potential_energy, s.total_energy,
+                   s.rho_min, s.rho_max, s.h_min, s.h_max)
 
 
 class Diagnostics:

@@ -46,6 +46,25 @@ class Guard:
         self.n, self.precision, self.domain = n_moving, precision, domain
         self.resolution_max = 0.0  # float32 runs: the largest float32_resolution seen
 
+    def check(self, summary, step: int, t: float, view) -> None:
+        """The checks on the step report's statistics (no copy); where one fails, the host
+        arrays (``view()``) are checked to name the particles."""
+        half_extent = 0.5 * float(np.max(summary.upper - summary.lower))
+        suspicious = (not summary.finite or summary.rho_min <= 0 or summary.h_min <= 0
+                      or summary.h_max > half_extent or summary.u_min < 0
+                      or (self.domain is not None
+                          and self.domain.outside(np.stack([summary.lower, summary.upper])).any()))
+        if suspicious:
+            self(view(), step, t)
+            raise SimulationError(f"the step report of step {step} (t = {t:.6g}) shows a fault "
+                                  "the particles do not: a bug, please report it")
+        if self.precision is Precision.FLOAT32:
+            resolution = float32_resolution(np.concatenate([summary.lower, summary.upper]),
+                                            summary.h_min)
+            self.resolution_max = max(self.resolution_max, resolution)
+            if resolution > FLOAT32_RESOLUTION_LIMIT:
+                self(view(), step, t)
+
     def __call__(self, view: dict[str, np.ndarray], step: int, t: float) -> None:
         """Check the host ``view`` (memory order) after ``step``; raise SimulationError naming
         the step, the quantity and the particle ids."""

@@ -7,12 +7,15 @@ Step n -> n+1:
   4. drift x by the second dt/2 with the new v.
 A run starts with a zero-length drift and one force evaluation, so a and dq/dt exist. Only the
 first ``model.n_moving`` particles (the fluid) are drifted and kicked; fixed wall particles are
-stored after them. dt comes from the scheme's time-step criteria.
+stored after them. dt comes from the device array ``dt`` (full, half, zero: see
+warpsph.kernels.integrate.STEPS), which the step report's time-step kernel writes.
 """
 
 from __future__ import annotations
 
-from .kernels.integrate import integrate_kernels
+import warp as wp
+
+from .kernels.integrate import STEPS, integrate_kernels
 from .particles import Model
 
 
@@ -25,6 +28,8 @@ class Leapfrog:
         self.integrated = integrated
         self.n = model.n_moving
         self._drift, self._predict, self._kick = integrate_kernels(model.scalar)
+        #: the step's dt, dt/2 and 0, written on the device by the step report
+        self.dt = wp.zeros(len(STEPS), dtype=model.scalar, device=model.device)
 
     @property
     def kernels(self) -> list:
@@ -40,16 +45,19 @@ class Leapfrog:
         q, dq, _ = self.integrated
         return f"kick: v += dt a, {q} += dt {dq}"
 
-    def drift(self, p, dt: float) -> None:
-        self.model.launch(self._drift, self.n, [p.v, self.model.scalar(dt), p.x], split=False)
+    def drift(self, p, step: str = "half") -> None:
+        """x += ``step`` (a name of STEPS) v."""
+        self.model.launch(self._drift, self.n, [p.v, self.dt, STEPS[step], p.x], split=False)
 
-    def predict(self, p, dt: float) -> None:
+    def predict(self, p, step: str = "half") -> None:
+        """v_pred = v + ``step`` a and the same for the integrated scalar."""
         q, dq, q_pred = (getattr(p, name) for name in self.integrated)
         self.model.launch(self._predict, self.n,
-                          [p.v, p.accel, q, dq, self.model.scalar(dt), p.v_pred, q_pred],
+                          [p.v, p.accel, q, dq, self.dt, STEPS[step], p.v_pred, q_pred],
                           split=False)
 
-    def kick(self, p, dt: float) -> None:
+    def kick(self, p) -> None:
+        """v += dt a and the same for the integrated scalar."""
         q, dq, _ = (getattr(p, name) for name in self.integrated)
-        self.model.launch(self._kick, self.n, [p.accel, dq, self.model.scalar(dt), p.v, q],
+        self.model.launch(self._kick, self.n, [p.accel, dq, self.dt, STEPS["full"], p.v, q],
                           split=False)

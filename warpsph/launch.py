@@ -81,17 +81,20 @@ class Launcher:
         self.device = device
         self.threads = threads if wp.get_device(device).is_cpu else 1
 
-    def workers(self, count: int) -> int:
-        """How many threads a launch over ``count`` particles runs on."""
-        return max(1, min(self.threads, count // MIN_CHUNK))
+    def workers(self, count: int, per_item: int = 1) -> int:
+        """How many threads a launch over ``count`` items of ``per_item`` particles runs on."""
+        return max(1, min(self.threads, count * per_item // MIN_CHUNK))
 
-    def __call__(self, kernel, count: int, args: list, start: int = 0, split: bool = True) -> None:
-        """Run ``kernel`` over particles [start, start + count) with ``args`` after the offset;
-        ``split=False`` for streaming kernels, which cost less than handing them to a thread."""
+    def __call__(self, kernel, count: int, args: list, start: int = 0, split: bool = True,
+                 per_item: int = 1) -> None:
+        """Run ``kernel`` over items [start, start + count) with ``args`` after the offset (an
+        item is a particle, or a block of ``per_item`` of them); ``split=False`` for streaming
+        kernels, which cost less than handing them to a thread."""
         if count <= 0:
             return
-        workers = self.workers(count) if split else 1
-        parts = 1 if workers == 1 else min(workers * self.CHUNKS_PER_THREAD, count // MIN_CHUNK)
+        workers = self.workers(count, per_item) if split else 1
+        parts = 1 if workers == 1 else min(workers * self.CHUNKS_PER_THREAD,
+                                           count * per_item // MIN_CHUNK, count)
         ranges = chunks(start, start + count, parts)
         taken = itertools.count()  # next() is atomic under the GIL
 

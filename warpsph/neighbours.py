@@ -2,10 +2,12 @@
 
 The cell edge is the kernel support of the bulk of the particles: support * max h, unless a few
 particles have a much larger h (the hot, rarefied centre of a blast wave), in which case it is
-capped at support * 2 median(h) so those few do not coarsen the grid for everybody. A query with
-a radius larger than the cell visits more cells and stays exact. The grid dimensions cover the
-particles' bounding box plus one cell, so cells never alias (wrap onto each other), up to a
-per-dimension cap on the cell count.
+capped at support * 2 mean(h) so those few do not coarsen the grid for everybody. A query with a
+radius larger than the cell visits more cells and stays exact, and any cell edge gives the same
+neighbours, so the edge is kept while the ideal one stays within :data:`CELL_TOLERANCE` (a step
+replayed as a CUDA graph keeps its grid). The grid's dimensions cover the particles' bounding
+box plus two cells, with headroom, so cells do not alias (wrap onto each other) and the grid is
+not reallocated inside a step; both are decided on the host from the step report, between steps.
 """
 
 from __future__ import annotations
@@ -18,8 +20,15 @@ import warp as wp
 MAX_CELLS = {1: 1 << 20, 2: 2048, 3: 160}
 
 
+#: relative change of the ideal cell edge that makes the grid adopt it
+CELL_TOLERANCE = 0.1
+#: the grid's dimensions are allocated this much larger than the particles need
+HEADROOM = 1.25
+
+
 class NeighbourGrid:
-    """Owns the hash grid; ``build(x, h)`` before the neighbour loops of a step."""
+    """Owns the hash grid: ``configure(cell, lower, upper)`` between steps, ``build(x)`` before
+    the neighbour loops of a step."""
 
     def __init__(self, dim: int, support: float, scalar, device: str):
         self.dim = dim
@@ -40,22 +49,36 @@ class NeighbourGrid:
         native/hashgrid.cpp), and a start and an end per cell."""
         return 2 * 2 * (3 * n // 2) * 4 + 2 * 4 * math.prod(self.dims)
 
-    def cell_size(self, h: np.ndarray) -> float:
-        """The cell edge for smoothing lengths ``h``: support max(h), at most support 2
-        median(h)."""
-        h_max = float(h.max())
-        return self.support * min(h_max, 2.0 * float(np.median(h)))
+    def ideal_cell(self, h_max: float, h_mean: float) -> float:
+        """support max(h), at most support 2 mean(h)."""
+        return self.support * min(h_max, 2.0 * h_mean)
 
-    def build(self, x: wp.array, cell: float) -> None:
-        """Bin the points ``x`` into cells of edge ``cell``."""
-        self.cell = cell
-        pos = x.numpy()
-        extent = pos.max(axis=0) - pos.min(axis=0)
+    def cell_size(self, h: np.ndarray) -> float:
+        return self.ideal_cell(float(np.max(h)), float(np.mean(h, dtype=np.float64)))
+
+    def configure(self, cell: float, lower, upper) -> bool:
+        """Use cells of edge ``cell`` for particles in the box [lower, upper]; True if the grid
+        changed (a new edge, or new, larger dimensions)."""
         cap = MAX_CELLS[self.dim]
-        dims = tuple(
-            min(cap, math.ceil(extent[k] / self.cell) + 2) if k < self.dim else 1 for k in range(3))
-        if self._grid is None or any(d > g for d, g in zip(dims, self.dims)):
-            grow = tuple(max(d, g) for d, g in zip(dims, self.dims))
-            self._grid = wp.HashGrid(*grow, device=self.device, dtype=self.scalar)
-            self.dims = grow
+        extent = np.asarray(upper, dtype=np.float64) - np.asarray(lower, dtype=np.float64)
+        needed = tuple(min(cap, math.ceil(extent[k] / cell) + 2) if k < self.dim else 1
+                       for k in range(3))
+        changed = cell != self.cell
+        self.cell = cell
+        if self._grid is None or any(d > g for d, g in zip(needed, self.dims)):
+            self.dims = tuple(min(cap, math.ceil(HEADROOM * d)) if k < self.dim else 1
+                              for k, d in enumerate(needed))
+            self._grid = wp.HashGrid(*self.dims, device=self.device, dtype=self.scalar)
+            changed = True
+        return changed
+
+    def adapt(self, h_max: float, h_mean: float, lower, upper) -> bool:
+        """Adopt the ideal cell edge if it moved by more than CELL_TOLERANCE; grow the grid if the
+        box needs it. True if the grid changed."""
+        ideal = self.ideal_cell(h_max, h_mean)
+        cell = ideal if abs(ideal - self.cell) > CELL_TOLERANCE * self.cell else self.cell
+        return self.configure(cell, lower, upper)
+
+    def build(self, x: wp.array) -> None:
+        """Bin the points ``x`` into the cells."""
         self._grid.build(x, self.scalar(self.cell))

@@ -9,11 +9,21 @@ The order is canonical: the key is the cell of the position (a fixed edge for th
 kernel support times the median initial h; origin at the particles' lower corner) with ties
 broken by particle id, so it depends on positions and ids only, not on the order the particles
 arrived in. Fluid and wall particles are sorted within their own ranges (fluid stays first).
+
+The sort runs on the device: a key per particle, (range, cell, id) packed into an int64, then
+``wp.utils.radix_sort_pairs`` and one gather per field; it gives exactly the order of
+:func:`cell_order` (the host's version, kept as the reference and for grids of more than 2^31
+cells).
 """
 
-from __future__ import annotations
+
+import functools
+import math
 
 import numpy as np
+import warp as wp
+
+from .kernels.common import vector_type
 
 
 def cell_order(x: np.ndarray, ids: np.ndarray, cell: float,
@@ -30,19 +40,83 @@ def cell_order(x: np.ndarray, ids: np.ndarray, cell: float,
     return order
 
 
+@functools.cache
+def key_kernel(T):
+    V = vector_type(T)
+
+    @wp.kernel(enable_backward=False)
+    def cell_keys(offset: int, x: wp.array(dtype=V), ids: wp.array(dtype=wp.int32), n_moving: int,
+                  lower: wp.vec3d, dims: wp.vec3d, cell: wp.float64, shift: wp.int64,
+                  keys: wp.array(dtype=wp.int64), index: wp.array(dtype=wp.int32)):
+        """key = ((wall, cell) , id) in base 2^31 = ``shift``: the (range, cell, id) order."""
+        i = wp.tid() + offset
+        d = wp.vec3d(x[i]) - lower
+        ix = wp.int64(wp.floor(d[0] / cell))
+        iy = wp.int64(wp.floor(d[1] / cell))
+        iz = wp.int64(wp.floor(d[2] / cell))
+        key = (iz * wp.int64(dims[1]) + iy) * wp.int64(dims[0]) + ix
+        if i >= n_moving:
+            key = key + shift  # walls after the fluid
+        keys[i] = key * shift + wp.int64(ids[i])
+        index[i] = i
+
+    return cell_keys
+
+
+@functools.cache
+def gather_kernel(dtype):
+    @wp.kernel(enable_backward=False)
+    def gather(offset: int, source: wp.array(dtype=dtype), index: wp.array(dtype=wp.int32),
+               target: wp.array(dtype=dtype)):
+        k = wp.tid() + offset
+        target[k] = source[index[k]]
+
+    return gather
+
+
 class MemoryOrder:
-    """Sorts a scheme's particles by cell (edge ``cell``) every ``every`` steps (0: never)."""
+    """Sorts a scheme's particles by cell (edge ``cell``) every ``every`` steps (0: never), on
+    the device."""
 
     def __init__(self, scheme, cell: float, every: int):
         self.scheme, self.cell, self.every = scheme, cell, every
-        n, n_moving = scheme.model.n, scheme.model.n_moving
+        model = scheme.model
+        self.model = model
+        n, n_moving = model.n, model.n_moving
         self.ranges = [(0, n_moving), (n_moving, n)]
+        if every:
+            dev = model.device
+            self.keys = wp.empty(2 * n, dtype=wp.int64, device=dev)
+            self.index = wp.empty(2 * n, dtype=wp.int32, device=dev)
+            types = {f.element: f.element.warp_type(model.scalar) for f in scheme.fields}
+            self.scratch = {e: wp.empty(n, dtype=t, device=dev) for e, t in types.items()}
+            self.kernels = [key_kernel(model.scalar)] + [gather_kernel(t) for t in types.values()]
+        else:
+            self.kernels = []
 
     def due(self, step: int) -> bool:
         return bool(self.every) and step % self.every == 0
 
-    def sort(self, p) -> None:
+    def sort(self, p, lower, upper) -> None:
+        """Sort by cell of the particles in the box [lower, upper] (every particle's, from the
+        step report: the origin of the cells is ``lower``)."""
         if not self.every:
             return
-        order = cell_order(p.x.numpy(), p.id.numpy(), self.cell, self.ranges)
-        self.scheme.permute(p, order)
+        lower = np.asarray(lower, dtype=np.float64)
+        dims = np.floor((np.asarray(upper, dtype=np.float64) - lower) / self.cell) + 1
+        model = self.model
+        if math.prod(dims) >= 2**31 or model.n >= 2**31:
+            order = cell_order(p.x.numpy(), p.id.numpy(), self.cell, self.ranges)
+            self.scheme.permute(p, order)
+            return
+        model.launch(key_kernel(model.scalar), model.n,
+                     [p.x, p.id, model.n_moving, wp.vec3d(*lower), wp.vec3d(*dims), self.cell,
+                      2**31, self.keys, self.index], split=False)
+        wp.utils.radix_sort_pairs(self.keys, self.index, model.n)
+        for f in self.scheme.fields:
+            array = getattr(p, f.name)
+            if array.shape[0] == model.n:
+                scratch = self.scratch[f.element]
+                model.launch(gather_kernel(f.element.warp_type(model.scalar)), model.n,
+                             [array, self.index, scratch])
+                wp.copy(array, scratch)

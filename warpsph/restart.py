@@ -36,6 +36,7 @@ class RunCounters:
     limiters: dict[str, int] = field(default_factory=dict)
     probe_rows: list[dict] = field(default_factory=list)  # every step
     probe_outputs: list[dict] = field(default_factory=list)  # at output times (probes.csv)
+    grid_cell: float = 0.0  # the neighbour grid's cell edge (it decides the neighbours' order)
 
 
 def restart_group(memory: dict[str, np.ndarray], names: tuple[str, ...], counters: RunCounters,
@@ -50,6 +51,7 @@ def restart_group(memory: dict[str, np.ndarray], names: tuple[str, ...], counter
 
     group = {f"field_{name}": memory[name] for name in names}
     group.update(Step=counters.step, Time=counters.t, NextOutput=counters.next_output,
+                 GridCell=counters.grid_cell,
                  Fields=json.dumps(list(names)), Run=json.dumps(run),
                  FirstDiagnostics=json.dumps(astuple(counters.first_diagnostics)),
                  Limiters=json.dumps(counters.limiters), ProbeColumns=json.dumps(columns),
@@ -96,6 +98,7 @@ def read_restart(path: Path, scene: str, n: int, names: tuple[str, ...], dtype: 
 
     counters = RunCounters(
         step=int(attrs["Step"]), t=float(attrs["Time"]), next_output=int(attrs["NextOutput"]),
+        grid_cell=float(attrs["GridCell"]),
         first_diagnostics=DiagnosticsRow(*json.loads(attrs["FirstDiagnostics"])),
         limiters=dict(json.loads(attrs["Limiters"])), probe_rows=rows(extra["Probes"]),
         probe_outputs=rows(extra["ProbeOutputs"]))

@@ -2,10 +2,13 @@
 
     particles = scheme.allocate(initial)     # or restored from a snapshot
     start: sort by cell, first force evaluation, output 0
-    loop:  dt = scheme.time_step -> shortened to land on the next output time
-           scheme.step; guard; sort every K steps; diagnostics and probes; outputs
-A Ctrl-C finishes the current step and writes ``snapshots/interrupted_step_NNNNNNN.h5``, from
-which ``--restart`` continues exactly (the regular outputs keep their numbers).
+    loop:  scheme.step (dt on the device); the step report (one small record read back: the
+           guard's statistics, the diagnostics, the probes, the next dt and whether it lands
+           on an output); sort every K steps; at an output: refresh, report, frame, snapshot
+The step stays on the device: on CUDA the step and its report are captured once as a CUDA graph
+and replayed until the grid changes. A Ctrl-C finishes the current step and writes
+``snapshots/interrupted_step_NNNNNNN.h5``, from which ``--restart`` continues exactly (the
+regular outputs keep their numbers).
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ from .progress import Progress
 from .restart import RunCounters, read_restart, restart_group, restore
 from .scene import Scene, SceneSetup
 from .schemes import Scheme, build_scheme
+from .step_report import StepReport, Summary
 
 
 @dataclass
@@ -99,6 +103,28 @@ def make_model(setup: SceneSetup, options: RunOptions) -> Model:
                  device=options.device, n_fluid=ic.n_fluid, threads=threads)
 
 
+class StepGraph:
+    """On CUDA: a step, the clock's advance and the step report captured once as a graph and
+    replayed while nothing forces a rebuild (a grid that changed its cells or grew)."""
+
+    def __init__(self, sim: Simulation):
+        self.sim = sim
+        self.graph = None
+
+    def invalidate(self) -> None:
+        self.graph = None
+
+    def launch(self) -> None:
+        sim = self.sim
+        if self.graph is None:
+            with wp.ScopedCapture(device=sim.model.device) as capture:
+                sim.scheme.step(sim.particles)
+                sim.report.advance()
+                sim.report.reduce(sim.particles)
+            self.graph = capture.graph
+        wp.capture_launch(self.graph)
+
+
 class Simulation:
     """One run of a scene: its scheme and particles, and the bookkeeping of outputs."""
 
@@ -117,6 +143,8 @@ class Simulation:
         #: cell edge of the memory order: fixed for the run, so that the order is canonical
         self.order = MemoryOrder(self.scheme, self.scheme.support * float(np.median(setup.initial.h)),
                                  options.reorder_every)
+        self.report = StepReport(self.scheme, setup.probes)
+        self.graph = StepGraph(self) if wp.get_device(options.device).is_cuda else None
         self.frames = FrameWriter(self.out_dir)
         self.diagnostics = Diagnostics(self.out_dir / "diagnostics.csv", self.scheme.conservation)
         self.snapshots_dir = self.out_dir / "snapshots"
@@ -132,6 +160,18 @@ class Simulation:
         self.diagnostics.record(self.counters.first_diagnostics)
         self.resumed = True
 
+    # -- the step report ----------------------------------------------------------------------
+    def summarize(self) -> Summary:
+        """The step report of the current particles (the only copy from the device)."""
+        self.report.reduce(self.particles)
+        return self.report.read()
+
+    def check(self, summary: Summary, step: int) -> None:
+        """A failed smoothing-length iteration or a guard that fires stops the run."""
+        if summary.newton_failed:
+            raise self.scheme.newton_failure(self.particles)
+        self.guard.check(summary, step, summary.t, self.view)
+
     # -- state on the host --------------------------------------------------------------------
     def view(self) -> dict[str, np.ndarray]:
         """The scheme's host view in memory order."""
@@ -143,20 +183,19 @@ class Simulation:
         return {name: values[by_id] for name, values in view.items()}
 
     # -- bookkeeping of one step --------------------------------------------------------------
-    def record(self, step: int, t: float, dt: float, limiter: str, output: bool) -> None:
-        """Diagnostics row and probe values of the current state; stops a run whose total
-        energy grows (neither scheme creates energy: growth means an unstable time step)."""
-        view = self.view()
-        row = DiagnosticsRow.of(view, self.model.n_moving, self.scheme.energies, step, t, dt,
-                                limiter)
+    def record(self, summary: Summary, step: int, dt: float, limiter: str, output: bool) -> None:
+        """Diagnostics row and probe values of a step report; stops a run whose total energy
+        grows (neither scheme creates energy: growth means an unstable time step)."""
+        t = summary.t
+        row = DiagnosticsRow.from_summary(summary, step, dt, limiter)
         growth = self.diagnostics.record(row)
         if growth > ENERGY_GROWTH_LIMIT:
             raise SimulationError(
                 f"total energy grew by {100 * growth:.2f} % at step {step} (t = {t:.6g}), above "
                 f"{100 * ENERGY_GROWTH_LIMIT:g} %: the time step is too large for a stable run "
                 f"(dt = {dt:.3g}, set by {limiter})")
-        if self.setup.probes is not None:
-            probe = {"t": t, **self.setup.probes(view, self.model.n_moving)}
+        if self.setup.probes:
+            probe = {"t": t, **summary.probes}
             self.counters.probe_rows.append(probe)
             if output:
                 self.counters.probe_outputs.append(probe)
@@ -182,9 +221,10 @@ class Simulation:
             write_rows(self.out_dir / "probes.csv", self.counters.probe_outputs)
 
     def compile(self) -> None:
-        """Load (compiling where not cached) every Warp module the scheme launches."""
+        """Load (compiling where not cached) every Warp module the run launches."""
         device = wp.get_device(self.model.device)
-        for module in {k.module.name: k.module for k in self.scheme.kernels}.values():
+        kernels = self.scheme.kernels + self.report.kernels + self.order.kernels
+        for module in {k.module.name: k.module for k in kernels}.values():
             module.load(device)
 
     # -- the loop -----------------------------------------------------------------------------
@@ -193,6 +233,7 @@ class Simulation:
         t_end = self.setup.t_end
         times = output_times(t_end, self.options.outputs)
         scheme, p, c = self.scheme, self.particles, self.counters
+        grid = scheme.grid
         limiters = Counter(c.limiters)
         dt, limiter = 0.0, "-"
         status = "completed"
@@ -206,42 +247,49 @@ class Simulation:
                 self.compile()
                 compile_time = time.perf_counter() - compile_start
                 if not self.resumed:
-                    self.order.sort(p)
+                    x = self.setup.initial.x.astype(self.model.numpy_dtype)
+                    self.order.sort(p, x.min(axis=0), x.max(axis=0))
                     scheme.start(p)
-                    wp.synchronize_device(self.model.device)
-                    setup_time = time.perf_counter() - wall_start
-                    self.guard(self.view(), 0, 0.0)
+                    self.report.set_clock(0.0, times[1])
+                    summary = self.summarize()
+                    self.check(summary, 0)
                     scheme.refresh(p)
-                    self.record(0, 0.0, 0.0, "initial", output=True)
+                    summary = self.summarize()
+                    self.record(summary, 0, 0.0, "initial", output=True)
                     self.write_output(0)
-                else:
-                    setup_time = time.perf_counter() - wall_start
+                else:  # the snapshot's state: its grid, then its report (the next step's dt)
+                    self.report.set_clock(c.t, times[c.next_output])
+                    summary = self.summarize()
+                    grid.configure(c.grid_cell, summary.all_lower, summary.all_upper)
+                grid.adapt(summary.h_max, summary.h_mean, summary.all_lower, summary.all_upper)
+                c.grid_cell = grid.cell
+                setup_time = time.perf_counter() - wall_start
                 progress = Progress(self.options.quiet, t_end, t_start=c.t)
                 step_start = time.perf_counter()
                 while c.next_output < len(times) and not stop.requested:
-                    dt, limiter = scheme.time_step(p)
+                    dt, limiter, output = summary.dt_next, summary.limiter_next, summary.landing
                     if not (dt > 0 and math.isfinite(dt)):
                         raise SimulationError(f"time step {dt} at step {c.step} (t = {c.t:.6g})")
-                    remaining = times[c.next_output] - c.t
-                    if dt >= remaining * (1.0 - 1e-9):
-                        dt, limiter = remaining, "output"
-                    elif dt > 0.5 * remaining:  # split evenly rather than leave a sliver
-                        dt = 0.5 * remaining
-                    scheme.step(p, dt)
+                    summary = self.advance()
                     c.step += 1
-                    c.t = times[c.next_output] if limiter == "output" else c.t + dt
+                    c.t = summary.t
                     limiters[limiter] += 1
                     c.limiters = dict(limiters)
-                    output = limiter == "output"
-                    self.guard(self.view(), c.step, c.t)
+                    self.check(summary, c.step)
                     if output or self.order.due(c.step):
-                        self.order.sort(p)
-                    if output:
-                        scheme.refresh(p)
-                    self.record(c.step, c.t, dt, limiter, output)
-                    progress(c.step, c.t, dt, limiter)
+                        self.order.sort(p, summary.all_lower, summary.all_upper)
                     if output:
                         c.next_output += 1
+                        scheme.refresh(p)
+                        self.report.set_output_time(times[min(c.next_output, len(times) - 1)])
+                        summary = self.summarize()
+                    self.record(summary, c.step, dt, limiter, output)
+                    progress(c.step, c.t, dt, limiter)
+                    if grid.adapt(summary.h_max, summary.h_mean, summary.all_lower,
+                                  summary.all_upper) and self.graph is not None:
+                        self.graph.invalidate()
+                    c.grid_cell = grid.cell
+                    if output:
                         self.write_output(c.next_output - 1)
                 if stop.requested and c.next_output < len(times):
                     status = f"interrupted at step {c.step} (t = {c.t:.6g})"
@@ -258,11 +306,22 @@ class Simulation:
                 status = f"interrupted at step {c.step} (t = {c.t:.6g})"
                 stepping_time = time.perf_counter() - (step_start or wall_start)
         progress(c.step, c.t, dt, limiter, force=True)
-        return RunResult(status, self.report(status, wall_start, setup_time, compile_time,
-                                             stepping_time, failure_step))
+        return RunResult(status, self.report_json(status, wall_start, setup_time, compile_time,
+                                                  stepping_time, failure_step))
 
-    def report(self, status: str, wall_start: float, setup_time: float, compile_time: float,
-               stepping_time: float, failure_step: int | None) -> dict:
+    def advance(self) -> Summary:
+        """One step with the dt on the device, the clock advanced, and the step's report (a
+        CUDA graph where there is one)."""
+        if self.graph is not None:
+            self.graph.launch()
+        else:
+            self.scheme.step(self.particles)
+            self.report.advance()
+            self.report.reduce(self.particles)
+        return self.report.read()
+
+    def report_json(self, status: str, wall_start: float, setup_time: float,
+                    compile_time: float, stepping_time: float, failure_step: int | None) -> dict:
         c = self.counters
         errors = {}
         if status == "completed" and self.setup.reference is not None:

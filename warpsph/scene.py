@@ -46,9 +46,8 @@ class SceneSetup:
     physics: GasPhysics | WaterPhysics
     t_end: float
     reference: Reference | None = None
-    #: (host arrays, n_fluid) -> {name: value}, recorded every step, written at outputs; the
-    #: arrays are in memory order (sorted by cell), not id order: fluid first, then walls
-    probes: Callable[[dict, int], dict] | None = None
+    #: values recorded every step, written at outputs (warpsph.probes)
+    probes: tuple = ()
     #: the box the moving particles must stay in; leaving it stops the run
     domain: Domain | None = None
 

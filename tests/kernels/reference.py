@@ -161,3 +161,11 @@ def water_forces(x, v, m, h, rho, p, c, alpha, dim, eps=0.01):
         s = p[i] / rho[i] ** 2 + p[near] / rho[near] ** 2 + visc
         acc[i] = -np.sum((m[near] * s * dw / r[near])[:, None] * d[near], axis=0)
     return acc
+
+
+def tait_energies(m, rho, x, rho0, b, g):
+    """(elastic, potential) energy of Tait water: sum m e(rho), de = P/rho^2 drho,
+    e = B/rho0 (((rho/rho0)^6 - 1)/6 + rho0/rho - 1), and -sum m g . x."""
+    s = rho / rho0
+    e = b / rho0 * ((s**6 - 1.0) / 6.0 + 1.0 / s - 1.0)
+    return float(m @ e), float(-(m @ (x @ g)))

@@ -6,7 +6,7 @@ import pytest
 from warpsph.config import Precision
 from warpsph.integrator import Leapfrog
 from warpsph.particles import Model
-from warpsph.schemes.gas.timestep import GasTimeStep
+from warpsph.step_report import StepReport
 
 from ..device import DEVICE
 from . import reference
@@ -169,23 +169,38 @@ def test_drift_predict_kick_are_exact():
     assign(state, dict(u=u, accel=a, du_dt=du))
     lf = Leapfrog(model, ("u", "du_dt", "u_pred"))
     dt = 0.125
-    lf.drift(state, dt)
+    lf.dt.assign(np.array([dt, 0.5, 0.0]))  # full, half, zero: the step report writes them
+    lf.drift(state, "full")
     np.testing.assert_array_equal(state.x.numpy(), x + v * dt)
-    lf.predict(state, dt)
+    lf.predict(state, "full")
     np.testing.assert_array_equal(state.v_pred.numpy(), v + a * dt)
     np.testing.assert_array_equal(state.u_pred.numpy(), u + du * dt)
-    lf.kick(state, dt)
+    lf.kick(state)
     np.testing.assert_array_equal(state.v.numpy(), v + a * dt)
     np.testing.assert_array_equal(state.u.numpy(), u + du * dt)
 
 
+def time_step(scheme, state, t=0.0, t_out=1e300):
+    """The next dt and its criterion, as the step report decides them on the device."""
+    report = StepReport(scheme)
+    report.set_clock(t, t_out)
+    report.reduce(state)
+    summary = report.read()
+    return summary.dt_next, summary.limiter_next
+
+
 def test_time_step_picks_the_smallest_criterion():
     n = 4
-    _, state = gas(np.zeros((n, 3)), np.zeros((n, 3)), np.ones(n), np.full(n, 0.01), physics(1))
+    scheme, state = gas(np.zeros((n, 3)), np.zeros((n, 3)), np.ones(n), np.full(n, 0.01),
+                        physics(1, cfl=0.3, force_factor=0.25))
     state.v_signal.assign(np.array([1.0, 2.0, 1.0, 1.0]))
-    control = GasTimeStep(cfl=0.3, force_factor=0.25)
-    dt, limiter = control(state)  # zero acceleration: the Courant condition
-    assert limiter == "cfl" and dt == pytest.approx(0.3 * 0.01 / 2.0)
+    dt, limiter = time_step(scheme, state)  # zero acceleration: the Courant condition
+    assert limiter == "cfl" and dt == 0.3 * (0.01 / 2.0)
     state.accel.assign(np.array([[0, 0, 0], [1e3, 0, 0], [0, 0, 0], [0, 0, 0]], dtype=float))
-    dt, limiter = control(state)
-    assert limiter == "force" and dt == pytest.approx(0.25 * np.sqrt(0.01 / 1e3))
+    dt, limiter = time_step(scheme, state)
+    assert limiter == "force" and dt == 0.25 * np.sqrt(0.01 / 1e3)
+    # shortened to land on the next output, or halved where it would leave a sliver
+    t_out = 1.0 + 0.9 * dt
+    assert time_step(scheme, state, t=1.0, t_out=t_out) == (t_out - 1.0, "output")
+    t_out = 1.0 + 1.5 * dt
+    assert time_step(scheme, state, t=1.0, t_out=t_out) == (0.5 * (t_out - 1.0), "force")

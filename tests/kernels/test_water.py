@@ -7,9 +7,11 @@ import pytest
 from warpsph.config import Precision, SmoothingKind
 from warpsph.particles import InitialConditions, Model
 from warpsph.schemes.water import WaterPhysics
+from warpsph.step_report import StepReport
 
 from ..device import DEVICE
 from . import reference
+from .test_forces import time_step
 
 C0, RHO0, G, DX = 20.0, 1000.0, 9.81, 0.1
 
@@ -134,34 +136,37 @@ def test_water_time_step_criteria():
     v[:n, 0] = 3.0
     state.v.assign(v)
     state.accel.zero_()
-    dt, limiter = scheme.time_step(state)
+    dt, limiter = time_step(scheme, state)
     assert limiter == "cfl" and dt == pytest.approx(0.25 * h / (c0 + 3.0), rel=1e-12)
     accel = np.zeros((model.n, 3))
     accel[5, 1] = 1e6
     state.accel.assign(accel)
-    dt, limiter = scheme.time_step(state)
+    dt, limiter = time_step(scheme, state)
     assert limiter == "force" and dt == pytest.approx(0.25 * np.sqrt(h / 1e6), rel=1e-12)
     # with cfl 2 and alpha 1, the viscous 0.125 h^2 / nu = h / c0 is the tighter one
     _, viscous, state, _ = water_state(2, seed=7, alpha=1.0, cfl=2.0)
     state.accel.zero_()
     nu = 1.0 * h * c0 / (2 * (2 + 2))
-    dt, limiter = viscous.time_step(state)
+    dt, limiter = time_step(viscous, state)
     assert limiter == "viscous" and dt == pytest.approx(0.125 * h * h / nu, rel=1e-12)
 
 
 def test_tait_energies_integrate_the_pressure_work():
-    """The elastic energy e(rho) = int_rho0^rho P/rho'^2 drho' per unit mass (checked by
-    quadrature) and the potential energy -sum m g . x, over the fluid only."""
+    """The step report's elastic energy is sum m e(rho) with e(rho) = int_rho0^rho P/rho'^2
+    drho' (checked by quadrature) and its potential energy -sum m g . x, over the fluid only."""
     model, scheme, state, ic = water_state(2, seed=8)
-    view = scheme.host(state)
+    report = StepReport(scheme)
+    report.set_clock(0.0, 1e300)
+    report.reduce(state)
+    summary = report.read()
     n = model.n_fluid
-    internal, potential = scheme.energies(view, n)
     b = scheme.physics.tait_b
     expected = 0.0
-    for mass, rho in zip(view["m"][:n], view["rho"][:n]):
+    for mass, rho in zip(ic.m[:n], ic.rho[:n]):
         r = np.linspace(RHO0, rho, 2001)
         f = b * ((r / RHO0) ** 7 - 1) / r**2
         expected += mass * np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(r))
-    assert internal == pytest.approx(expected, rel=1e-6) and internal > 0
+    assert summary.internal_energy == pytest.approx(expected, rel=1e-6) and expected > 0
     g = np.array(scheme.physics.gravity)
-    assert potential == pytest.approx(-np.sum(view["m"][:n] * (view["x"][:n] @ g)), rel=1e-14)
+    assert summary.potential_energy == pytest.approx(-np.sum(ic.m[:n] * (ic.x[:n] @ g)),
+                                                     rel=1e-14)

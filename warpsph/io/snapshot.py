@@ -7,8 +7,9 @@ Flag_*) for a non-cosmological run (OmegaLambda = 0, HubbleParam = 1: yt then re
 times as they are), BoxSize 0 (not periodic), and warpsph's own Step, Dimension, Scene,
 SmoothingKernel, BoundingBox (the particles' box grown by a support radius, for yt's ``bounding_box``).
 ``/PartType0`` the fluid, ``/PartType1`` the walls (where there are any), each with Coordinates
-(N, 3), Velocities (N, 3), Masses, Density, Pressure, InternalEnergy (gas), SoundSpeed,
-ParticleIDs, SmoothingLength and KernelH. GADGET and yt read ``SmoothingLength`` as the radius
+(N, 3), Velocities (N, 3), Masses, Density (the walls': WallDensity, so that yt's gas density
+stays the fluid's), Pressure, InternalEnergy (gas), SoundSpeed, ParticleIDs, SmoothingLength and
+KernelH. GADGET and yt read ``SmoothingLength`` as the radius
 where the kernel vanishes (the support, 2h for the cubic spline); warpsph's h, the scale of
 W(r, h) = sigma / h^d f(r / h), is ``KernelH`` (SmoothingLength = support * KernelH). Every
 dataset has a ``Unit`` attribute; ``/Units`` holds the base units in CGS (UnitLength_in_cm ...,
@@ -36,6 +37,13 @@ DATASETS = {
     "KernelH": ("h", "smoothing_length"), "ParticleIDs": ("id", None),
 }
 GROUPS = {0: "PartType0", 1: "PartType1"}  # fluid, walls
+#: datasets named otherwise for the walls: yt makes ("gas", "density") an alias of the last
+#: particle type with a Density (it took the walls' and its slices failed)
+WALL_NAMES = {"Density": "WallDensity"}
+
+
+def dataset_name(name: str, kind: int) -> str:
+    return WALL_NAMES.get(name, name) if kind == 1 else name
 
 
 def _counts(kind: np.ndarray) -> np.ndarray:
@@ -82,7 +90,7 @@ def write_snapshot(path: Path, view: dict[str, np.ndarray], *, time: float, step
                 group = f.create_group(group_name)
                 for name, (key, unit) in DATASETS.items():
                     if key in view:
-                        data = group.create_dataset(name, data=view[key][select])
+                        data = group.create_dataset(dataset_name(name, k), data=view[key][select])
                         if unit is not None:
                             data.attrs["Unit"] = units.of(unit, dim)
                 data = group.create_dataset("SmoothingLength", data=view["h"][select] * np.asarray(
@@ -123,8 +131,9 @@ def snapshot_view(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
     """(header, host view in id order under the common names, fluid then walls, with kind)."""
     header, groups = read_snapshot(path)
     parts = [(k, groups[g]) for k, g in GROUPS.items() if g in groups]
-    view = {key: np.concatenate([g[name] for _, g in parts]) for name, (key, _) in DATASETS.items()
-            if all(name in g for _, g in parts)}
+    view = {key: np.concatenate([g[dataset_name(name, k)] for k, g in parts])
+            for name, (key, _) in DATASETS.items()
+            if all(dataset_name(name, k) in g for k, g in parts)}
     view["kind"] = np.concatenate([np.full(len(g["ParticleIDs"]), k, np.int32) for k, g in parts])
     return header, view
 

@@ -7,12 +7,15 @@ names its outputs give its fields. The runner owns the loop and the output caden
 only what is defined here (cf. SWIFT's per-scheme ``hydro.h`` / ``hydro_iact.h`` /
 ``hydro_io.h``, and ``Solver.step`` of NVIDIA Newton):
 
-    particles = scheme.allocate(initial)
+    particles = scheme.allocate(initial)    # and the grid set up for them
     scheme.start(particles)                 # zero-length drift, first force evaluation
-    dt, limiter = scheme.time_step(particles)
-    scheme.step(particles, dt)              # drift, predict, forces, kick, drift
+    scheme.step(particles)                  # drift, predict, forces, kick, drift; dt on the device
     scheme.refresh(particles)               # density and pressure at the current positions
     view = scheme.host(particles)           # host arrays under the common names below
+
+Its step report (warpsph.step_report) takes the scheme's ``report_functions()`` (the
+device-side time-step criteria ``criteria`` and energies) and ``report_params()``; it writes
+the time step into ``scheme.leapfrog.dt`` and reads ``scheme.newton_failed``.
 
 The common names of :meth:`Scheme.host` (what scenes' probes and references read): x, v, m, h,
 rho, pressure, sound_speed, id, kind (0 fluid, 1 wall) and, for a gas, u.
@@ -23,6 +26,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+import warp as wp
 
 from .. import particles as fields_
 from ..integrator import Leapfrog
@@ -49,14 +54,21 @@ class Scheme:
     integrated: tuple[str, str, str]
     conservation: Conservation
 
-    def __init__(self, physics, model: Model, stages: tuple, time_step,
-                 empty: frozenset[str] = frozenset()):
+    #: names of the time-step criteria, by the codes the report's time_step returns
+    criteria: tuple[str, ...]
+
+    def __init__(self, physics, model: Model, stages: tuple, empty: frozenset[str] = frozenset()):
         self.physics, self.model = physics, model
         self.stages = stages
-        self.time_step = time_step  # (particles) -> (dt, criterion)
         self.empty = empty  # fields this configuration never reads: allocated empty
         self.leapfrog = Leapfrog(model, self.integrated)
         self.support = SUPPORT[physics.smoothing]
+        #: set on the device by a density iteration that failed; read and reset by the report
+        self.newton_failed = wp.zeros(1, dtype=int, device=model.device)
+
+    @property
+    def grid(self):
+        return self.stage("neighbour-grid").grid
 
     # -- particles ----------------------------------------------------------------------------
     def initial_fields(self, ic: InitialConditions) -> dict[str, np.ndarray]:
@@ -66,6 +78,10 @@ class Scheme:
         return {name: a for name, a in values.items() if any(f.name == name for f in self.fields)}
 
     def allocate(self, ic: InitialConditions):
+        """The particles of ``ic`` on the device, and the grid configured for them."""
+        lower, upper = ic.x.min(axis=0), ic.x.max(axis=0)
+        h = ic.h.astype(self.model.numpy_dtype)  # as the device holds it
+        self.grid.configure(self.grid.cell_size(h), lower, upper)
         return fields_.allocate(self.struct_name, self.fields, self.model, self.initial_fields(ic),
                                 self.empty)
 
@@ -86,6 +102,12 @@ class Scheme:
         """Every allocated field on the host, by field name (for restarts)."""
         return fields_.host(p, self.fields)
 
+    def newton_failure(self, p):
+        """The error of a failed smoothing-length iteration (schemes with adaptive h)."""
+        from ..errors import SimulationError
+
+        return SimulationError("smoothing-length iteration failed")
+
     def stage(self, name: str):
         """The stage called ``name`` (for tests and benchmarks that run one alone)."""
         return next(s for s in self.stages if s.name == name)
@@ -97,20 +119,20 @@ class Scheme:
 
     def start(self, p) -> None:
         """The first force evaluation, after a zero-length drift (so a and dq/dt exist)."""
-        self.leapfrog.predict(p, 0.0)
+        self.leapfrog.predict(p, "zero")
         self.derivatives(p)
 
-    def step(self, p, dt: float) -> None:
-        """Advance by dt (DKD leapfrog, :mod:`warpsph.integrator`)."""
-        self.leapfrog.drift(p, 0.5 * dt)
-        self.leapfrog.predict(p, 0.5 * dt)
+    def step(self, p) -> None:
+        """Advance by the dt on the device (DKD leapfrog, :mod:`warpsph.integrator`)."""
+        self.leapfrog.drift(p, "half")
+        self.leapfrog.predict(p, "half")
         self.derivatives(p)
-        self.leapfrog.kick(p, dt)
-        self.leapfrog.drift(p, 0.5 * dt)
+        self.leapfrog.kick(p)
+        self.leapfrog.drift(p, "half")
 
     def refresh(self, p) -> None:
         """Density, h and pressure at the current positions and velocities (for output)."""
-        self.leapfrog.predict(p, 0.0)
+        self.leapfrog.predict(p, "zero")
         for stage in self.stages:
             if stage.refresh_on_output:
                 stage(p)
@@ -127,18 +149,9 @@ class Scheme:
         lines += [self.leapfrog.describe_kick(), self.leapfrog.describe_drift(first=False)]
         return lines
 
-    def energies(self, view: dict[str, np.ndarray], n: int) -> tuple[float, float]:
-        """(internal, potential) energy of the first n (fluid) particles."""
-        raise NotImplementedError
-
     def frame_fields(self, view: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """Point data of a frame (VTK), from a host view in id order."""
         names = {"density": "rho", "pressure": "pressure", "velocity": "v", "internal_energy": "u",
                  "smoothing_length": "h", "mass": "m", "id": "id", "kind": "kind"}
         return {name: view[key] for name, key in names.items() if key in view}
 
-
-def smallest(candidates: dict[str, float]) -> tuple[float, str]:
-    """(dt, criterion) of the smallest finite candidate time step."""
-    limiter = min(candidates, key=lambda k: candidates[k] if np.isfinite(candidates[k]) else np.inf)
-    return float(candidates[limiter]), limiter

@@ -15,14 +15,11 @@ class BuildNeighbourGrid:
     refresh_on_output = True
     kernels = ()
 
-    def __init__(self, model: Model, smoothing, h: float | None = None):
-        """Cells of the kernel support of the particles' h, or of the fixed ``h``."""
+    def __init__(self, model: Model, smoothing):
         self.grid = NeighbourGrid(model.dim, SUPPORT[smoothing], model.scalar, model.device)
-        self.fixed_cell = None if h is None else SUPPORT[smoothing] * h
 
     def describe(self) -> str:
         return "wp.HashGrid rebuilt over the predicted positions, cell = kernel support"
 
     def __call__(self, p) -> None:
-        cell = self.fixed_cell or self.grid.cell_size(p.h.numpy())
-        self.grid.build(p.x, cell)
+        self.grid.build(p.x)

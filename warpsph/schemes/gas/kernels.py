@@ -122,7 +122,7 @@ def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False):
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
     def summation_density(offset: int, grid: wp.uint64, p: Particles, params: Params,
-                          reach: wp.array(dtype=T)):
+                          reach: wp.array(dtype=T), failed: wp.array(dtype=int)):
         i = wp.tid() + offset
         xi = p.x[i]
         mi = p.m[i]
@@ -167,8 +167,22 @@ def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False):
             p.div_v[i] = sums.div * scale / (om * rho_i)
             p.curl_v[i] = wp.length(sums.curl * scale) / (om * rho_i)
         p.h_iterations[i] = used
+        if used < 0:
+            failed[0] = 1  # the same value from every thread: no race
 
     return summation_density
+
+
+@functools.cache
+def max_kernel(T):
+    """target = max(target, source): the per-thread h_reach buffers combined."""
+
+    @wp.kernel(module=module_name(T), enable_backward=False)
+    def elementwise_max(offset: int, source: wp.array(dtype=T), target: wp.array(dtype=T)):
+        i = wp.tid() + offset
+        target[i] = wp.max(target[i], source[i])
+
+    return elementwise_max
 
 
 @functools.cache

@@ -9,8 +9,8 @@ from ..base import Conservation, Scheme
 from ..stages import BuildNeighbourGrid
 from .parameters import GasPhysics
 from .particles import FIELDS
+from .report import CRITERIA, report_functions, report_params
 from .stages import AdaptiveSummationDensity, GasForces, IdealGasEOS
-from .timestep import GasTimeStep
 
 
 class GasScheme(Scheme):
@@ -21,14 +21,24 @@ class GasScheme(Scheme):
     fields = FIELDS
     integrated = ("u", "du_dt", "u_pred")
     conservation = Conservation(momentum=True, energy="conserved")
+    criteria = CRITERIA
 
     def __init__(self, physics: GasPhysics, model: Model):
         grid = BuildNeighbourGrid(model, physics.smoothing)
-        stages = (grid, AdaptiveSummationDensity(model, physics, grid),
-                  IdealGasEOS(model, physics), GasForces(model, physics, grid))
+        density = AdaptiveSummationDensity(model, physics, grid)
+        stages = (grid, density, IdealGasEOS(model, physics), GasForces(model, physics, grid))
         empty = frozenset() if physics.reconstruct else frozenset({"grad_v"})
-        super().__init__(physics, model, stages, GasTimeStep(physics.cfl, physics.force_factor),
-                         empty)
+        super().__init__(physics, model, stages, empty)
+        density.failed = self.newton_failed
+
+    def newton_failure(self, p):
+        return self.stage("density").failure(p)
+
+    def report_functions(self):
+        return report_functions(self.model.scalar)
+
+    def report_params(self):
+        return report_params(self.physics)
 
     def initial_fields(self, ic: InitialConditions) -> dict[str, np.ndarray]:
         if ic.u is None:
@@ -40,7 +50,3 @@ class GasScheme(Scheme):
         view = super().host(p)
         view["kind"] = np.zeros(len(view["m"]), dtype=np.int32)
         return view
-
-    def energies(self, view: dict[str, np.ndarray], n: int) -> tuple[float, float]:
-        """(internal, potential): sum m u, no potential."""
-        return float(view["m"][:n].astype(np.float64) @ view["u"][:n].astype(np.float64)), 0.0

@@ -9,7 +9,8 @@ from ...errors import SimulationError
 from ...launch import PerWorker
 from ...particles import Model
 from ..stages import BuildNeighbourGrid
-from .kernels import density_kernel, density_struct, eos_kernel, force_kernel, force_struct
+from .kernels import (density_kernel, density_struct, eos_kernel, force_kernel, force_struct,
+                      max_kernel)
 from .parameters import GasPhysics
 
 
@@ -21,7 +22,9 @@ class AdaptiveSummationDensity:
         self.model, self.physics, self.grid = model, physics, grid.grid
         self.kernel = density_kernel(physics.smoothing, model.dim, model.scalar,
                                      gradient=physics.reconstruct)
-        self.kernels = (self.kernel,)
+        self.combine = max_kernel(model.scalar)
+        self.kernels = (self.kernel, self.combine)
+        self.failed = wp.zeros(1, dtype=int, device=model.device)  # the scheme's flag replaces it
         T = model.scalar
         p = density_struct(T)()
         p.eta, p.tolerance = T(physics.eta), T(physics.h_tolerance)
@@ -39,21 +42,22 @@ class AdaptiveSummationDensity:
                 + ("velocity gradient (div v, curl v)" if ph.reconstruct else "div v, curl v"))
 
     def __call__(self, p) -> None:
+        """Densities and h; a failed iteration sets ``failed`` (the step report tells)."""
         reach = [p.h_reach, *self.reach_buffers]
         for buffer in reach:
             buffer.zero_()
         self.model.launch(self.kernel, self.model.n,
-                          [self.grid.id, p, self.params, PerWorker(reach)])
-        if self.model.launch.workers(self.model.n) > 1:
-            combined = p.h_reach.numpy()  # CPU only: a view that writes through
-            for buffer in self.reach_buffers:
-                np.maximum(combined, buffer.numpy(), out=combined)
+                          [self.grid.id, p, self.params, PerWorker(reach), self.failed])
+        for buffer in self.reach_buffers:
+            self.model.launch(self.combine, self.model.n, [buffer, p.h_reach])
+
+    def failure(self, p) -> SimulationError:
+        """The error naming the particles whose iteration failed (host copies: only then)."""
         failed = np.flatnonzero(p.h_iterations.numpy() < 0)
-        if failed.size:
-            ids = p.id.numpy()[failed]
-            raise SimulationError(
-                f"smoothing-length iteration did not converge in {self.physics.h_max_iterations} "
-                f"passes for {failed.size} particle(s), ids {ids[:10].tolist()}")
+        ids = p.id.numpy()[failed]
+        return SimulationError(
+            f"smoothing-length iteration did not converge in {self.physics.h_max_iterations} "
+            f"passes for {failed.size} particle(s), ids {ids[:10].tolist()}")
 
 
 class IdealGasEOS:

@@ -9,8 +9,8 @@ from ..base import Conservation, Scheme
 from ..stages import BuildNeighbourGrid
 from .parameters import WaterPhysics
 from .particles import FIELDS
+from .report import CRITERIA, report_functions, report_params
 from .stages import AdamiWalls, ContinuityDensity, TaitEOS, WaterForces
-from .timestep import WaterTimeStep
 
 
 class WaterScheme(Scheme):
@@ -25,19 +25,23 @@ class WaterScheme(Scheme):
         note="gravity and the walls act on the fluid, so its momentum is not conserved and is "
              "not reported; the total energy (kinetic + elastic + potential) falls through the "
              "viscosity and must never rise")
+    criteria = CRITERIA
 
     def __init__(self, physics: WaterPhysics, model: Model):
         #: h as the run's precision holds it (the kernels' value, for the time step and grid)
         self.h = float(np.asarray(physics.h, dtype=model.numpy_dtype))
-        grid = BuildNeighbourGrid(model, physics.smoothing, h=self.h)
+        grid = BuildNeighbourGrid(model, physics.smoothing)
         stages = (grid, TaitEOS(model, physics))
         if model.n_moving < model.n:
             stages += (AdamiWalls(model, physics, grid),)
         stages += (ContinuityDensity(model, physics, grid), WaterForces(model, physics, grid))
-        time_step = WaterTimeStep(h=self.h, c0=physics.c0, alpha=physics.alpha, dim=physics.dim,
-                                  n_fluid=model.n_moving, cfl=physics.cfl,
-                                  force_factor=physics.force_factor)
-        super().__init__(physics, model, stages, time_step)
+        super().__init__(physics, model, stages)
+
+    def report_functions(self):
+        return report_functions(self.model.scalar)
+
+    def report_params(self):
+        return report_params(self.physics, self.h)
 
     def initial_fields(self, ic: InitialConditions) -> dict[str, np.ndarray]:
         if ic.rho is None:
@@ -55,16 +59,6 @@ class WaterScheme(Scheme):
         view["rho"] = np.concatenate([view["rho"][:n], view["rho_pred"][n:]])
         view["h"] = np.full(len(view["m"]), self.h, dtype=self.model.numpy_dtype)
         return view
-
-    def energies(self, view: dict[str, np.ndarray], n: int) -> tuple[float, float]:
-        """(elastic, potential) energy of the fluid: sum m e(rho) with de = P/rho^2 drho,
-        e = B/rho0 (((rho/rho0)^6 - 1)/6 + rho0/rho - 1), and -sum m g . x."""
-        ph = self.physics
-        m = view["m"][:n].astype(np.float64)
-        s = view["rho"][:n].astype(np.float64) / ph.rho0
-        e = ph.tait_b / ph.rho0 * ((s**6 - 1.0) / 6.0 + 1.0 / s - 1.0)
-        g = np.asarray(ph.gravity, dtype=np.float64)
-        return float(m @ e), float(-(m @ (view["x"][:n].astype(np.float64) @ g)))
 
 
 def water_initial(physics: WaterPhysics, fluid: np.ndarray, walls: np.ndarray,

@@ -1,0 +1,124 @@
+"""The host's side of the step report (the kernels are in warpsph.kernels.reduce): launch the
+reduction, read its one record, decode it into a :class:`Summary`.
+
+One report per step (two at an output: the step's own state for the guard, then the refreshed
+state for the diagnostics and the next time step). Reading the record is the only copy from the
+device in a step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import warp as wp
+
+from .kernels.reduce import BLOCK, CLOCK, OUTPUT_CRITERION, Report, Totals, identity, \
+    probe_specs, report_kernels
+
+
+@dataclass(frozen=True)
+class Summary:
+    """A report decoded: the state after a step, and the step the device chose next."""
+
+    t: float
+    dt_next: float
+    t_next: float
+    landing: bool  # the next step lands on the next output time
+    limiter_next: str
+    newton_failed: bool
+    mass: float
+    momentum: tuple[float, float, float]
+    momentum_abs_sum: float
+    kinetic_energy: float
+    internal_energy: float
+    potential_energy: float
+    rho_min: float
+    rho_max: float
+    h_min: float
+    h_max: float
+    h_mean: float
+    u_min: float
+    finite: bool
+    lower: np.ndarray  # the fluid's bounding box
+    upper: np.ndarray
+    all_lower: np.ndarray  # every particle's
+    all_upper: np.ndarray
+    probes: dict[str, float]
+
+    @property
+    def total_energy(self) -> float:
+        return self.kinetic_energy + self.internal_energy + self.potential_energy
+
+
+class StepReport:
+    """Owns the report's device arrays (partials, the record, the clock) and launches its
+    kernels for one scheme; it writes the scheme's time steps and resets its Newton flag."""
+
+    def __init__(self, scheme, probes: tuple = ()):
+        model = scheme.model
+        self.model, self.scheme, self.probes = model, scheme, probes
+        fold, time_step, Particles, Params = scheme.report_functions()
+        self.params = scheme.report_params()
+        self.criteria = scheme.criteria
+        self.partial, self.finish, self.advance_kernel = report_kernels(
+            fold, time_step, Particles, Params, model.scalar)
+        dev = model.device
+        self.blocks = max(1, math.ceil(model.n / BLOCK))
+        self.partials = wp.empty(self.blocks, dtype=Totals, device=dev)
+        self.record = wp.empty(1, dtype=Report, device=dev)
+        self.clock = wp.zeros(len(CLOCK), dtype=wp.float64, device=dev)
+        self.dt = scheme.leapfrog.dt  # the time steps the step's kernels read
+        self.newton_failed = scheme.newton_failed
+        self.specs = probe_specs(probes, dev)
+        self.start = identity()
+
+    @property
+    def kernels(self) -> list:
+        return [self.partial, self.finish, self.advance_kernel]
+
+    def set_clock(self, t: float, t_out: float) -> None:
+        """Host -> device: the time and the next output time (at the start and after an
+        output)."""
+        self.clock.assign(np.array([t, t_out, 0.0, t], dtype=np.float64))
+
+    def set_output_time(self, t_out: float) -> None:
+        wp.copy(self.clock, wp.array([t_out], dtype=wp.float64, device=self.model.device),
+                dest_offset=CLOCK["t_out"], count=1)
+
+    def advance(self) -> None:
+        """The clock's time becomes the time after the step (launched at the end of a step)."""
+        wp.launch(self.advance_kernel, 1, inputs=[self.clock], device=self.model.device)
+
+    def reduce(self, p) -> None:
+        """Launch the report's kernels over the particles ``p`` (no copy)."""
+        model = self.model
+        model.launch(self.partial, self.blocks,
+                     [model.n, model.n_moving, p, self.params, self.specs, len(self.probes),
+                      self.start, self.partials], per_item=BLOCK)
+        wp.launch(self.finish, 1, inputs=[self.partials, self.blocks, self.start, self.params,
+                                          self.newton_failed, self.clock, self.dt, self.record],
+                  device=model.device)
+
+    def read(self) -> Summary:
+        """The record, copied to the host (the step's one transfer) and decoded."""
+        r = self.record.numpy()[0]
+        tot = r["totals"]
+        code = float(r["criterion"])
+        limiter = "output" if code == OUTPUT_CRITERION else self.criteria[int(code)]
+        n = self.model.n_moving
+        return Summary(
+            t=float(r["t"]), dt_next=float(r["dt_next"]), t_next=float(r["t_next"]),
+            landing=bool(r["landing"]), limiter_next=limiter,
+            newton_failed=bool(r["newton_failed"]), mass=float(tot["mass"]),
+            momentum=tuple(float(c) for c in tot["momentum"]),
+            momentum_abs_sum=float(tot["momentum_abs"]), kinetic_energy=float(tot["kinetic"]),
+            internal_energy=float(tot["internal"]), potential_energy=float(tot["potential"]),
+            rho_min=float(tot["rho_min"]), rho_max=float(tot["rho_max"]),
+            h_min=float(tot["h_min"]), h_max=float(tot["h_max"]), h_mean=float(tot["h_sum"]) / n,
+            u_min=float(tot["u_min"]), finite=bool(tot["finite"]),
+            lower=np.array(tot["lower"]), upper=np.array(tot["upper"]),
+            all_lower=np.array(tot["all_lower"]), all_upper=np.array(tot["all_upper"]),
+            probes={probe.name: probe.value(float(v)) for probe, v in zip(self.probes,
+                                                                          tot["probes"])})
