@@ -29,6 +29,13 @@ class SmoothingKind(enum.Enum):
     QUINTIC_SPLINE = "quintic_spline"  # Morris et al. (1997) M6, support 3h
 
 
+class NeighbourMode(enum.Enum):
+    """How a scheme finds the neighbours of its passes (warpsph.neighbours)."""
+
+    LIST = "list"  # a Verlet list with a skin, reused over steps
+    GRID = "grid"  # the hash grid's query, rebuilt every step
+
+
 class Precision(enum.Enum):
     FLOAT32 = "float32"
     FLOAT64 = "float64"

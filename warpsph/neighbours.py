@@ -8,6 +8,11 @@ neighbours, so the edge is kept while the ideal one stays within :data:`CELL_TOL
 replayed as a CUDA graph keeps its grid). The grid's dimensions cover the particles' bounding
 box plus two cells, with headroom, so cells do not alias (wrap onto each other) and the grid is
 not reallocated inside a step; both are decided on the host from the step report, between steps.
+
+:class:`NeighbourSearch` is what the schemes' stages use: the grid, rebuilt every step, or a
+Verlet list over it (warpsph.kernels.loop), rebuilt when the step report says a particle may
+have moved more than half the skin, after the particles were sorted, or when the list did not
+fit its capacity.
 """
 
 from __future__ import annotations
@@ -16,6 +21,9 @@ import math
 
 import numpy as np
 import warp as wp
+
+from .kernels.lists import list_kernels
+from .kernels.loop import Neighbours
 
 MAX_CELLS = {1: 1 << 20, 2: 2048, 3: 160}
 
@@ -82,3 +90,94 @@ class NeighbourGrid:
     def build(self, x: wp.array) -> None:
         """Bin the points ``x`` into the cells."""
         self._grid.build(x, self.scalar(self.cell))
+
+
+#: the list's capacity against the candidates of its first build
+LIST_HEADROOM = 1.3
+
+
+class NeighbourSearch:
+    """The neighbours of a scheme's passes: ``"grid"`` (rebuilt every step) or ``"list"`` (a
+    Verlet list of the candidates within ``radius + skin``, kept while valid).
+
+    ``update(p)`` before the passes of a step; ``struct`` is the kernels' argument;
+    ``invalidate()`` makes the next update rebuild the list. A list mode needs the particles'
+    field ``x_build`` (where they were at the build)."""
+
+    def __init__(self, grid: NeighbourGrid, mode: str = "grid", radius: float = 0.0,
+                 skin: float = 0.0, n: int = 0):
+        if mode not in ("grid", "list"):
+            raise ValueError(f"neighbours {mode!r}: 'grid' or 'list'")
+        self.grid, self.mode, self.radius, self.skin = grid, mode, radius, skin
+        self.n = n
+        dev, T = grid.device, grid.scalar
+        self.struct = Neighbours()
+        self.struct.capacity = 0
+        self.struct.skin = 0.0
+        self.stale = True
+        self.builds = 0
+        if mode == "list":
+            self.counts = wp.zeros(n + 1, dtype=wp.int32, device=dev)
+            self.struct.start = wp.zeros(n + 1, dtype=wp.int32, device=dev)
+            self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
+            self.count_kernel, self.fill_kernel = list_kernels(T)
+            self.struct.skin = float(skin)
+        else:
+            self.struct.start = wp.zeros(1, dtype=wp.int32, device=dev)  # no entries
+            self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
+
+    @property
+    def kernels(self) -> list:
+        return [self.count_kernel, self.fill_kernel] if self.mode == "list" else []
+
+    def invalidate(self) -> None:
+        self.stale = True
+
+    def reserve(self, entries: int) -> None:
+        """Room for ``entries`` candidates (with headroom); the next update rebuilds."""
+        if entries > self.struct.capacity:
+            capacity = int(LIST_HEADROOM * entries) + 64
+            self.struct.index = wp.zeros(capacity, dtype=wp.int32, device=self.grid.device)
+            self.struct.capacity = capacity
+        self.stale = True
+
+    def update(self, p, launch) -> None:
+        """The grid (every step in grid mode) and, where stale, the list, over p.x."""
+        if self.mode == "grid":
+            self.grid.build(p.x)
+            self.struct.grid = self.grid.id
+            return
+        if not self.stale:
+            return
+        grid, T = self.grid, self.grid.scalar
+        grid.build(p.x)
+        self.struct.grid = grid.id
+        radius = T(self.radius + self.skin)
+        launch(self.count_kernel, self.n, [grid.id, p.x, radius, self.counts])
+        wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)
+        if self.struct.capacity == 0:  # the first build: its size, read once
+            self.reserve(int(self.struct.start.numpy()[self.n]))
+        launch(self.fill_kernel, self.n,
+               [grid.id, p.x, radius, self.struct.start, self.struct.capacity, self.struct.index])
+        wp.copy(p.x_build, p.x)  # the particles' field, for the step report's displacement
+        self.stale = False
+        self.builds += 1
+
+    def after_step(self, summary, sorted_: bool, grid_changed: bool) -> None:
+        """Decide from the step report whether the next step needs a new list: a list too
+        small for its candidates, particles resorted, a new grid, or a displacement that
+        could reach past the skin (:meth:`due`)."""
+        if self.mode != "list":
+            return
+        if summary.list_entries > self.struct.capacity:
+            self.reserve(summary.list_entries)
+        elif sorted_ or grid_changed or self.due(summary.displacement, summary.speed_max,
+                                                 summary.dt_next):
+            self.stale = True
+
+    def due(self, displacement: float, speed: float, dt: float) -> bool:
+        """Whether the next step needs a new list: a particle that has moved ``displacement``
+        since the build and moves at most ``speed`` for dt/2 more (the next step's drift to
+        its predicted position) may come closer than the pass radius to one the list lacks
+        once twice that exceeds the skin (with 1 % margin for rounding)."""
+        return 2.0 * (displacement + 0.5 * dt * speed) >= 0.99 * self.skin

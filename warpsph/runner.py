@@ -116,6 +116,11 @@ class StepGraph:
 
     def launch(self) -> None:
         sim = self.sim
+        if sim.scheme.neighbours.stale:  # a step that rebuilds the neighbour list: no replay
+            sim.scheme.step(sim.particles)
+            sim.report.advance()
+            sim.report.reduce(sim.particles)
+            return
         if self.graph is None:
             with wp.ScopedCapture(device=sim.model.device) as capture:
                 sim.scheme.step(sim.particles)
@@ -261,7 +266,8 @@ class Simulation:
                     self.report.set_clock(c.t, times[c.next_output])
                     summary = self.summarize()
                     grid.configure(c.grid_cell, summary.all_lower, summary.all_upper)
-                grid.adapt(summary.h_max, summary.h_mean, summary.all_lower, summary.all_upper)
+                if grid.adapt(summary.h_max, summary.h_mean, summary.all_lower, summary.all_upper):
+                    scheme.neighbours.invalidate()
                 c.grid_cell = grid.cell
                 setup_time = time.perf_counter() - wall_start
                 progress = Progress(self.options.quiet, t_end, t_start=c.t)
@@ -276,8 +282,10 @@ class Simulation:
                     limiters[limiter] += 1
                     c.limiters = dict(limiters)
                     self.check(summary, c.step)
-                    if output or self.order.due(c.step):
+                    resorted = output or self.order.due(c.step)
+                    if resorted:
                         self.order.sort(p, summary.all_lower, summary.all_upper)
+                        scheme.neighbours.invalidate()  # a list's indices moved
                     if output:
                         c.next_output += 1
                         scheme.refresh(p)
@@ -285,9 +293,11 @@ class Simulation:
                         summary = self.summarize()
                     self.record(summary, c.step, dt, limiter, output)
                     progress(c.step, c.t, dt, limiter)
-                    if grid.adapt(summary.h_max, summary.h_mean, summary.all_lower,
-                                  summary.all_upper) and self.graph is not None:
+                    regridded = grid.adapt(summary.h_max, summary.h_mean, summary.all_lower,
+                                           summary.all_upper)
+                    if regridded and self.graph is not None:
                         self.graph.invalidate()
+                    scheme.neighbours.after_step(summary, resorted, regridded)
                     c.grid_cell = grid.cell
                     if output:
                         self.write_output(c.next_output - 1)

@@ -28,6 +28,9 @@ class Summary:
     landing: bool  # the next step lands on the next output time
     limiter_next: str
     newton_failed: bool
+    list_entries: int  # the neighbour list's candidates (0 without a list)
+    displacement: float  # the largest distance from the last list build
+    speed_max: float  # the largest |v| of the fluid
     mass: float
     momentum: tuple[float, float, float]
     momentum_abs_sum: float
@@ -98,7 +101,8 @@ class StepReport:
                      [model.n, model.n_moving, p, self.params, self.specs, len(self.probes),
                       self.start, self.partials], per_item=BLOCK)
         wp.launch(self.finish, 1, inputs=[self.partials, self.blocks, self.start, self.params,
-                                          self.newton_failed, self.clock, self.dt, self.record],
+                                          self.newton_failed, self.scheme.neighbours.struct.start,
+                                          self.clock, self.dt, self.record],
                   device=model.device)
 
     def read(self) -> Summary:
@@ -111,7 +115,9 @@ class StepReport:
         return Summary(
             t=float(r["t"]), dt_next=float(r["dt_next"]), t_next=float(r["t_next"]),
             landing=bool(r["landing"]), limiter_next=limiter,
-            newton_failed=bool(r["newton_failed"]), mass=float(tot["mass"]),
+            newton_failed=bool(r["newton_failed"]), list_entries=int(r["list_entries"]),
+            displacement=float(tot["displacement"]), speed_max=float(tot["speed"]),
+            mass=float(tot["mass"]),
             momentum=tuple(float(c) for c in tot["momentum"]),
             momentum_abs_sum=float(tot["momentum_abs"]), kinetic_energy=float(tot["kinetic"]),
             internal_energy=float(tot["internal"]), potential_energy=float(tot["potential"]),

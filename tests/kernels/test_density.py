@@ -40,7 +40,7 @@ def gas(x, v, m, h, physics, precision=Precision.FLOAT64):
     """The gas scheme of ``physics`` and its particles (u = 1), the grid built."""
     scheme = physics.scheme(Model(physics.dim, len(m), precision, DEVICE))
     particles = scheme.allocate(InitialConditions(x, v, m, h, u=np.ones(len(m))))
-    scheme.stage("neighbour-grid")(particles)
+    scheme.stage("neighbours")(particles)
     return scheme, particles
 
 
@@ -163,7 +163,7 @@ def test_grid_cells_are_capped_by_the_median_h():
     h_big = run_density(x, v, m, h0, 3).h.numpy()
     h_big[:3] *= 6.0
     scheme, big = gas(x, v, m, h_big, physics(3))
-    assert scheme.stage("neighbour-grid").grid.cell < 2.0 * h_big.max()  # capped
+    assert scheme.grid.cell < 2.0 * h_big.max()  # capped
     scheme.stage("density")(big)
     assert (big.h_iterations.numpy()[:3] > 5).all()
     rho = reference.density(x, v, m, big.h.numpy(), 3)[0]

@@ -50,7 +50,7 @@ def water_state(dim, seed=0, **physics_changes):
     model = Model(dim, n, Precision.FLOAT64, DEVICE, n_fluid=n_fluid)
     scheme = physics.scheme(model)
     state = scheme.allocate(ic)
-    scheme.stage("neighbour-grid")(state)
+    scheme.stage("neighbours")(state)
     return model, scheme, state, ic
 
 
@@ -82,7 +82,7 @@ def test_tait_and_adami_walls_match_numpy(dim):
 def test_continuity_with_delta_sph_matches_numpy(delta):
     model, scheme, state, ic = water_state(2, seed=4, delta=delta)
     ph = scheme.physics
-    scheme.stage("continuity")(state)
+    scheme.stage("fluid")(state)
     expected = reference.continuity(ic.x, ic.v, ic.m, ic.h, ic.rho, ic.kind, C0, RHO0,
                                     np.array(ph.gravity), delta, 2)
     got = state.drho_dt.numpy()[:model.n_fluid]
@@ -102,7 +102,7 @@ def test_delta_sph_leaves_the_hydrostatic_profile_alone():
     rho = RHO0 * (1 + RHO0 * 9.81 * (1.0 - z) / b) ** (1 / 7)
     state.rho_pred.assign(rho)
     state.v_pred.zero_()
-    scheme.stage("continuity")(state)
+    scheme.stage("fluid")(state)
     corrected = np.abs(state.drho_dt.numpy()[:model.n_fluid]).max()
     plain = np.abs(reference.continuity(ic.x, np.zeros_like(ic.v), ic.m, ic.h, rho, ic.kind, c0,
                                         RHO0, np.zeros(3), 0.1, 2)[:model.n_fluid]).max()
@@ -113,7 +113,7 @@ def test_delta_sph_leaves_the_hydrostatic_profile_alone():
 def test_water_forces_match_numpy_and_add_gravity():
     """Symmetric pressure force, Monaghan viscosity (no beta) and g, against the O(N^2) sums."""
     model, scheme, state, ic = water_state(2, seed=6, alpha=0.5)
-    for stage in ("eos", "walls", "forces"):
+    for stage in ("eos", "walls", "fluid"):
         scheme.stage(stage)(state)
     rho, p, c = (getattr(state, f).numpy() for f in ("rho_pred", "pressure", "sound_speed"))
     expected = reference.water_forces(ic.x, ic.v, ic.m, ic.h, rho, p, c, 0.5, 2) + np.array(
@@ -170,3 +170,34 @@ def test_tait_energies_integrate_the_pressure_work():
     g = np.array(scheme.physics.gravity)
     assert summary.potential_energy == pytest.approx(-np.sum(ic.m[:n] * (ic.x[:n] @ g)),
                                                      rel=1e-14)
+
+
+@pytest.mark.parametrize("precision", [Precision.FLOAT32, Precision.FLOAT64])
+def test_seventh_root_series_is_exact_to_the_precision(precision):
+    """The hydrostatic correction's (1 + x)^(1/7) - 1 against the exact value: the series (small
+    x) within 4 roundings of the result; pow beyond, within 4 roundings of 1 (it subtracts 1
+    from a number near 1: the cancellation the series avoids)."""
+    import warp as wp
+
+    from warpsph.kernels.common import scalar_type
+    from warpsph.schemes.water.terms import SERIES_LIMIT, water_terms
+
+    T = scalar_type(precision)
+    f = water_terms(T).seventh_root_minus_one
+
+    @wp.kernel(module="unique", enable_backward=False)
+    def evaluate(x: wp.array(dtype=T), out: wp.array(dtype=T)):
+        i = wp.tid()
+        out[i] = f(x[i])
+
+    x = np.concatenate([-np.logspace(-9, -0.5, 300), np.logspace(-9, -0.5, 300)])
+    dtype = np.float32 if precision is Precision.FLOAT32 else np.float64
+    xs = wp.array(x.astype(dtype), dtype=T, device=DEVICE)
+    out = wp.zeros(len(x), dtype=T, device=DEVICE)
+    wp.launch(evaluate, len(x), inputs=[xs, out], device=DEVICE)
+    exact = np.expm1(np.log1p(x.astype(dtype).astype(np.float64)) / 7.0)
+    eps = np.finfo(dtype).eps
+    series = np.abs(x) < SERIES_LIMIT[np.dtype(dtype).itemsize]
+    assert series.sum() > 400 and (~series).sum() > 20
+    np.testing.assert_allclose(out.numpy()[series], exact[series], rtol=4 * eps, atol=0)
+    np.testing.assert_allclose(out.numpy()[~series], exact[~series], rtol=0, atol=4 * eps)

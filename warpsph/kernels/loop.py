@@ -6,13 +6,18 @@ A scheme's neighbour kernel is a *pair function* folded over the neighbours of p
 
 for every candidate j with r_ij < radius (``me`` holds what the kernel loaded of particle i,
 ``acc`` the sums; both are the kernel's own small structs). :func:`neighbour_loop` makes the
-``@wp.func`` that visits the candidates, so the iterator (today the hash grid's query; a
-neighbour list later) is chosen here and nowhere else.
+``@wp.func`` that visits the candidates; the iterator is chosen here and nowhere else:
 
-The hash-grid query returns i itself (r = 0) and a superset of the neighbours (every particle
-in the cells overlapping the query box): the distance test below keeps those inside ``radius``,
-and each pair function decides what r = 0 means for its sums (the self term of a density sum;
-no gradient).
+- ``"grid"``: the hash grid's query, rebuilt every step (a superset of the neighbours: every
+  particle in the cells overlapping the query box, i itself included);
+- ``"list"``: a Verlet list (:class:`Neighbours`, CSR: the candidates of i are
+  ``index[start[i]:start[i+1]]``, every j within the list radius, the pass radius plus a skin,
+  when it was built, in increasing j, i itself included), reused while no particle has moved
+  more than half the skin. A particle whose list did not fit the list's capacity queries the
+  grid of the build, with the radius widened by the skin, which finds the same neighbours.
+
+Either way the distance test below keeps the candidates inside ``radius``, and each pair
+function decides what r = 0 means for its sums (the self term of a density sum; no gradient).
 """
 
 import functools
@@ -22,17 +27,40 @@ import warp as wp
 from .common import vector_type
 
 
+@wp.struct
+class Neighbours:
+    grid: wp.uint64  # the hash grid (the list's build, in "list" mode)
+    start: wp.array(dtype=wp.int32)  # CSR offsets, n + 1 ("list" mode)
+    index: wp.array(dtype=wp.int32)  # the candidates, by particle
+    capacity: int  # entries of index that hold candidates
+    skin: wp.float32  # the list radius less the pass radius, as a float32
+
+
 @functools.cache
-def neighbour_loop(pair, Particles, Params, Me, Acc, T):
-    """``loop(grid, particles, params, me, x_i, radius, acc) -> acc``: ``pair`` folded over the
-    neighbours j of x_i with |x_i - x_j| < radius (x_ij = x_i - x_j)."""
+def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid"):
+    """``loop(nb, particles, params, me, i, x_i, radius, acc) -> acc``: ``pair`` folded over
+    the neighbours j of x_i with |x_i - x_j| < radius (x_ij = x_i - x_j)."""
     V = vector_type(T)
+    if iterator not in ("grid", "list"):
+        raise ValueError(f"neighbour iterator {iterator!r}: 'grid' or 'list'")
+    listed = iterator == "list"
 
     @wp.func
-    def loop(grid: wp.uint64, p: Particles, params: Params, me: Me, xi: V, radius: T,
+    def loop(nb: Neighbours, p: Particles, params: Params, me: Me, i: int, xi: V, radius: T,
              acc: Acc) -> Acc:
         radius2 = radius * radius
-        for j in wp.hash_grid_query(grid, xi, radius):
+        if wp.static(listed):
+            first = nb.start[i]
+            stop = nb.start[i + 1]
+            if stop <= nb.capacity:
+                for k in range(first, stop):
+                    j = nb.index[k]
+                    dx = xi - p.x[j]
+                    r2 = wp.dot(dx, dx)
+                    if r2 < radius2:
+                        acc = pair(p, params, me, j, dx, r2, acc)
+                return acc
+        for j in wp.hash_grid_query(nb.grid, xi, radius + T(nb.skin)):
             dx = xi - p.x[j]
             r2 = wp.dot(dx, dx)
             if r2 < radius2:  # no square root for the candidates outside the support

@@ -54,6 +54,8 @@ class Totals:
     all_lower: wp.vec3d  # every particle's (walls too)
     all_upper: wp.vec3d
     criteria: wp.vec3d  # two minima and a maximum of the scheme's time-step quantities
+    displacement: wp.float64  # the largest distance from the last neighbour-list build
+    speed: wp.float64  # the largest |v| of the fluid
     probes: Probes
 
 
@@ -67,6 +69,7 @@ class Report:
     landing: int  # ... whether it lands on the next output time ...
     criterion: wp.float64  # ... and the scheme's criterion that set it (OUTPUT_CRITERION)
     newton_failed: int  # a smoothing-length iteration failed since the last report
+    list_entries: int  # the neighbour list's candidates (more than its capacity: rebuild)
     totals: Totals
 
 
@@ -117,6 +120,8 @@ def combine(a: Totals, b: Totals) -> Totals:
     out.criteria = wp.vec3d(wp.min(a.criteria[0], b.criteria[0]),
                             wp.min(a.criteria[1], b.criteria[1]),
                             wp.max(a.criteria[2], b.criteria[2]))
+    out.displacement = wp.max(a.displacement, b.displacement)
+    out.speed = wp.max(a.speed, b.speed)
     out.probes = wp.max(a.probes, b.probes)
     return out
 
@@ -129,6 +134,8 @@ def finite3(v: wp.vec3d) -> int:
 @functools.cache
 def report_kernels(fold, time_step, Particles, Params, T):
     """(partial, finish) kernels of a scheme's report (see the module docstring)."""
+    # made here in Python's float64 (an expression inside a kernel would be float32)
+    almost = wp.float64(1.0 - 1e-9)
 
     @wp.kernel(enable_backward=False)
     def partial(offset: int, n: int, n_moving: int, p: Particles, params: Params,
@@ -146,7 +153,9 @@ def report_kernels(fold, time_step, Particles, Params, T):
                 rho = wp.float64(p.rho[i])
                 acc.mass += m
                 acc.momentum += m * v
-                acc.momentum_abs += m * wp.length(v)
+                speed = wp.length(v)
+                acc.momentum_abs += m * speed
+                acc.speed = wp.max(acc.speed, speed)
                 acc.kinetic += wp.float64(0.5) * m * wp.dot(v, v)
                 acc.rho_min = wp.min(acc.rho_min, rho)
                 acc.rho_max = wp.max(acc.rho_max, rho)
@@ -166,8 +175,9 @@ def report_kernels(fold, time_step, Particles, Params, T):
 
     @wp.kernel(enable_backward=False)
     def finish(partials: wp.array(dtype=Totals), count: int, start: Totals, params: Params,
-               newton_failed: wp.array(dtype=int), clock: wp.array(dtype=wp.float64),
-               dt: wp.array(dtype=T), report: wp.array(dtype=Report)):
+               newton_failed: wp.array(dtype=int), list_start: wp.array(dtype=wp.int32),
+               clock: wp.array(dtype=wp.float64), dt: wp.array(dtype=T),
+               report: wp.array(dtype=Report)):
         tot = start
         for b in range(count):
             tot = combine(tot, partials[b])
@@ -177,7 +187,7 @@ def report_kernels(fold, time_step, Particles, Params, T):
         t = clock[0]
         remaining = clock[1] - t
         landing = int(0)
-        if h >= remaining * wp.float64(1.0 - 1e-9):
+        if h >= remaining * almost:
             h = remaining
             criterion = wp.float64(-1.0)  # OUTPUT_CRITERION
             landing = 1
@@ -198,6 +208,7 @@ def report_kernels(fold, time_step, Particles, Params, T):
         r.landing = landing
         r.criterion = criterion
         r.newton_failed = newton_failed[0]
+        r.list_entries = list_start[list_start.shape[0] - 1]
         r.totals = tot
         report[0] = r
         newton_failed[0] = 0

@@ -67,8 +67,13 @@ class Scheme:
         self.newton_failed = wp.zeros(1, dtype=int, device=model.device)
 
     @property
+    def neighbours(self):
+        """The NeighbourSearch of the step's passes."""
+        return self.stage("neighbours").search
+
+    @property
     def grid(self):
-        return self.stage("neighbour-grid").grid
+        return self.neighbours.grid
 
     # -- particles ----------------------------------------------------------------------------
     def initial_fields(self, ic: InitialConditions) -> dict[str, np.ndarray]:

@@ -6,20 +6,33 @@ whether it runs again when density and pressure are refreshed for an output
 from __future__ import annotations
 
 from ..kernels.smoothing import SUPPORT
-from ..neighbours import NeighbourGrid
+from ..neighbours import NeighbourGrid, NeighbourSearch
 from ..particles import Model
 
 
-class BuildNeighbourGrid:
-    name = "neighbour-grid"
-    refresh_on_output = True
-    kernels = ()
+class FindNeighbours:
+    """The neighbours of the step's passes (warpsph.neighbours.NeighbourSearch)."""
 
-    def __init__(self, model: Model, smoothing):
-        self.grid = NeighbourGrid(model.dim, SUPPORT[smoothing], model.scalar, model.device)
+    name = "neighbours"
+    refresh_on_output = True
+
+    def __init__(self, model: Model, smoothing, mode: str = "grid", radius: float = 0.0,
+                 skin: float = 0.0):
+        grid = NeighbourGrid(model.dim, SUPPORT[smoothing], model.scalar, model.device)
+        self.model = model
+        self.search = NeighbourSearch(grid, mode, radius, skin, model.n)
+
+    @property
+    def kernels(self) -> list:
+        return self.search.kernels
 
     def describe(self) -> str:
+        if self.search.mode == "list":
+            return (f"Verlet list of the neighbours within the support {self.search.radius:.4g} + "
+                    f"a skin {self.search.skin:.4g} (CSR over a wp.HashGrid, each particle's in "
+                    "index order), rebuilt when a particle may have moved half the skin, after "
+                    "a sort by cell, or when it outgrew its capacity")
         return "wp.HashGrid rebuilt over the predicted positions, cell = kernel support"
 
     def __call__(self, p) -> None:
-        self.grid.build(p.x)
+        self.search.update(p, self.model.launch)

@@ -30,7 +30,7 @@ import warp as wp
 
 from ...config import SmoothingKind
 from ...kernels.common import matrix_type, module_name, vector_type
-from ...kernels.loop import neighbour_loop
+from ...kernels.loop import Neighbours, neighbour_loop
 from ...kernels.smoothing import smoothing
 from ...kernels.terms import shared_terms
 from ...particles import particle_struct
@@ -121,7 +121,7 @@ def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False):
     loop = neighbour_loop(density_pair, Particles, Params, DensitySelf, DensitySums, T)
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
-    def summation_density(offset: int, grid: wp.uint64, p: Particles, params: Params,
+    def summation_density(offset: int, nb: Neighbours, p: Particles, params: Params,
                           reach: wp.array(dtype=T), failed: wp.array(dtype=int)):
         i = wp.tid() + offset
         xi = p.x[i]
@@ -137,7 +137,7 @@ def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False):
         for it in range(params.max_iterations):
             me.h = hi
             me.inv_h = T(1.0) / hi
-            sums = loop(grid, p, params, me, xi, support * hi, DensitySums())
+            sums = loop(nb, p, params, me, i, xi, support * hi, DensitySums())
             w_norm = norm(me.inv_h)
             rho_i = w_norm * sums.f
             drho_dh = -w_norm * me.inv_h * sums.dh
@@ -259,7 +259,7 @@ def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: b
     loop = neighbour_loop(force_pair, Particles, Params, ForceSelf, ForceSums, T)
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
-    def gas_forces(offset: int, grid: wp.uint64, p: Particles, params: Params):
+    def gas_forces(offset: int, nb: Neighbours, p: Particles, params: Params):
         i = wp.tid() + offset
         me = ForceSelf()
         me.v = p.v_pred[i]
@@ -278,7 +278,7 @@ def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: b
             me.grad = p.grad_v[i]
         sums = ForceSums()
         sums.v_signal = me.c + me.c
-        sums = loop(grid, p, params, me, p.x[i], support * p.h_reach[i], sums)
+        sums = loop(nb, p, params, me, i, p.x[i], support * p.h_reach[i], sums)
         du = me.a * sums.du_pressure + half * sums.du_viscous
         if wp.static(conduction):
             du = du + params.alpha_u * sums.du_conduction

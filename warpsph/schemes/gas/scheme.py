@@ -6,7 +6,7 @@ import numpy as np
 
 from ...particles import InitialConditions, Model
 from ..base import Conservation, Scheme
-from ..stages import BuildNeighbourGrid
+from ..stages import FindNeighbours
 from .parameters import GasPhysics
 from .particles import FIELDS
 from .report import CRITERIA, report_functions, report_params
@@ -24,7 +24,7 @@ class GasScheme(Scheme):
     criteria = CRITERIA
 
     def __init__(self, physics: GasPhysics, model: Model):
-        grid = BuildNeighbourGrid(model, physics.smoothing)
+        grid = FindNeighbours(model, physics.smoothing)
         density = AdaptiveSummationDensity(model, physics, grid)
         stages = (grid, density, IdealGasEOS(model, physics), GasForces(model, physics, grid))
         empty = frozenset() if physics.reconstruct else frozenset({"grad_v"})

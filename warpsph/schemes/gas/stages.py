@@ -8,7 +8,7 @@ import warp as wp
 from ...errors import SimulationError
 from ...launch import PerWorker
 from ...particles import Model
-from ..stages import BuildNeighbourGrid
+from ..stages import FindNeighbours
 from .kernels import (density_kernel, density_struct, eos_kernel, force_kernel, force_struct,
                       max_kernel)
 from .parameters import GasPhysics
@@ -18,8 +18,8 @@ class AdaptiveSummationDensity:
     name = "density"
     refresh_on_output = True
 
-    def __init__(self, model: Model, physics: GasPhysics, grid: BuildNeighbourGrid):
-        self.model, self.physics, self.grid = model, physics, grid.grid
+    def __init__(self, model: Model, physics: GasPhysics, neighbours: FindNeighbours):
+        self.model, self.physics, self.search = model, physics, neighbours.search
         self.kernel = density_kernel(physics.smoothing, model.dim, model.scalar,
                                      gradient=physics.reconstruct)
         self.combine = max_kernel(model.scalar)
@@ -47,7 +47,7 @@ class AdaptiveSummationDensity:
         for buffer in reach:
             buffer.zero_()
         self.model.launch(self.kernel, self.model.n,
-                          [self.grid.id, p, self.params, PerWorker(reach), self.failed])
+                          [self.search.struct, p, self.params, PerWorker(reach), self.failed])
         for buffer in self.reach_buffers:
             self.model.launch(self.combine, self.model.n, [buffer, p.h_reach])
 
@@ -83,8 +83,8 @@ class GasForces:
     name = "forces"
     refresh_on_output = False
 
-    def __init__(self, model: Model, physics: GasPhysics, grid: BuildNeighbourGrid):
-        self.model, self.physics, self.grid = model, physics, grid.grid
+    def __init__(self, model: Model, physics: GasPhysics, neighbours: FindNeighbours):
+        self.model, self.physics, self.search = model, physics, neighbours.search
         self.kernel = force_kernel(physics.smoothing, model.dim, model.scalar, physics.balsara,
                                    physics.reconstruct, physics.conduction > 0.0)
         self.kernels = (self.kernel,)
@@ -108,4 +108,4 @@ class GasForces:
                 f"{ph.alpha:g}, beta = {ph.beta:g}{switch}, energy equation du/dt{heat}")
 
     def __call__(self, p) -> None:
-        self.model.launch(self.kernel, self.model.n, [self.grid.id, p, self.params])
+        self.model.launch(self.kernel, self.model.n, [self.search.struct, p, self.params])

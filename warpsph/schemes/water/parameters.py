@@ -11,7 +11,7 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
-from ...config import SmoothingKind, param
+from ...config import NeighbourMode, SmoothingKind, param
 from ...kernels.smoothing import SUPPORT
 
 
@@ -31,6 +31,9 @@ class WaterNumerics:
                                 le=1.0)
     rho0: float = param(1000.0, "reference density", "kg/m^d", gt=0.0)
     g: float = param(9.81, "gravity", "m/s^2", gt=0.0)
+    neighbours: NeighbourMode = param(NeighbourMode.LIST, "neighbour search: list (Verlet list "
+                                      "with a skin, reused over steps) or grid (every step)")
+    skin: float = param(0.3, "the Verlet list's skin, in units of h", gt=0.0, le=2.0)
 
     def water_physics(self, dim: int, height: float, dx: float) -> WaterPhysics:
         """The physics of a scene with these numerics, water ``height`` deep at rest, particles

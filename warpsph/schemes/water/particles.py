@@ -10,9 +10,11 @@ FIELDS = (
     Field("kind", Element.INT, "0 fluid, 1 wall", restart=True),
     scalar("rho", "density, integrated by the continuity equation (fluid)", restart=True),
     scalar("pressure", "Tait pressure (fluid), extrapolated (walls)"),
+    scalar("pressure_term", "P / rho^2, the pair force's share of each particle"),
     scalar("sound_speed", "sound speed"),
     vector("accel", "dv/dt of the last force evaluation", restart=True),
     scalar("drho_dt", "D rho / Dt of the last force evaluation", restart=True),
     vector("v_pred", "velocity predicted to the force evaluation"),
     scalar("rho_pred", "density predicted to the force evaluation (fluid), wall density"),
+    vector("x_build", "positions at the last neighbour-list build (a Verlet list only)"),
 )

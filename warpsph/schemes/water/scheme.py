@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...kernels.smoothing import SUPPORT
 from ...particles import InitialConditions, Model
 from ..base import Conservation, Scheme
-from ..stages import BuildNeighbourGrid
+from ..stages import FindNeighbours
 from .parameters import WaterPhysics
 from .particles import FIELDS
 from .report import CRITERIA, report_functions, report_params
-from .stages import AdamiWalls, ContinuityDensity, TaitEOS, WaterForces
+from .stages import AdamiWalls, FluidPass, TaitEOS
 
 
 class WaterScheme(Scheme):
@@ -30,12 +31,15 @@ class WaterScheme(Scheme):
     def __init__(self, physics: WaterPhysics, model: Model):
         #: h as the run's precision holds it (the kernels' value, for the time step and grid)
         self.h = float(np.asarray(physics.h, dtype=model.numpy_dtype))
-        grid = BuildNeighbourGrid(model, physics.smoothing)
-        stages = (grid, TaitEOS(model, physics))
+        support = SUPPORT[physics.smoothing]
+        neighbours = FindNeighbours(model, physics.smoothing, physics.neighbours.value,
+                                    radius=support * self.h, skin=physics.skin * self.h)
+        stages = (neighbours, TaitEOS(model, physics))
         if model.n_moving < model.n:
-            stages += (AdamiWalls(model, physics, grid),)
-        stages += (ContinuityDensity(model, physics, grid), WaterForces(model, physics, grid))
-        super().__init__(physics, model, stages)
+            stages += (AdamiWalls(model, physics, neighbours),)
+        stages += (FluidPass(model, physics, neighbours),)
+        empty = frozenset() if physics.neighbours.value == "list" else frozenset({"x_build"})
+        super().__init__(physics, model, stages, empty)
 
     def report_functions(self):
         return report_functions(self.model.scalar)

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from ...particles import Model
-from ..stages import BuildNeighbourGrid
-from .kernels import continuity_kernel, force_kernel, tait_kernel, wall_kernel, water_struct
+from ..stages import FindNeighbours
+from .kernels import fluid_kernel, tait_kernel, wall_kernel, water_struct
 from .parameters import WaterPhysics
 
 
@@ -43,18 +43,19 @@ class TaitEOS(_WaterStage):
 
 
 class _NeighbourStage(_WaterStage):
-    def __init__(self, model: Model, physics: WaterPhysics, grid: BuildNeighbourGrid, kernel):
+    def __init__(self, model: Model, physics: WaterPhysics, neighbours: FindNeighbours, kernel):
         super().__init__(model, physics, kernel)
-        self.grid = grid.grid
+        self.search = neighbours.search
 
 
 class AdamiWalls(_NeighbourStage):
     name = "walls"
     refresh_on_output = True
 
-    def __init__(self, model: Model, physics: WaterPhysics, grid: BuildNeighbourGrid):
-        super().__init__(model, physics, grid,
-                         wall_kernel(physics.smoothing, model.dim, model.scalar))
+    def __init__(self, model: Model, physics: WaterPhysics, neighbours: FindNeighbours):
+        super().__init__(model, physics, neighbours,
+                         wall_kernel(physics.smoothing, model.dim, model.scalar,
+                                     neighbours.search.mode))
 
     def describe(self) -> str:
         return ("fixed wall particles: pressure extrapolated from the fluid with the hydrostatic "
@@ -62,41 +63,29 @@ class AdamiWalls(_NeighbourStage):
 
     def __call__(self, p) -> None:
         n_wall = self.model.n - self.model.n_moving
-        self.model.launch(self.kernel, n_wall, [self.grid.id, p, self.params],
+        self.model.launch(self.kernel, n_wall, [self.search.struct, p, self.params],
                           start=self.model.n_moving)
 
 
-class ContinuityDensity(_NeighbourStage):
-    name = "continuity"
+class FluidPass(_NeighbourStage):
+    """Continuity with delta-SPH and the pressure and viscous forces, in one neighbour loop."""
+
+    name = "fluid"
     refresh_on_output = False
 
-    def __init__(self, model: Model, physics: WaterPhysics, grid: BuildNeighbourGrid):
-        super().__init__(model, physics, grid, continuity_kernel(
-            physics.smoothing, model.dim, model.scalar, physics.delta > 0))
+    def __init__(self, model: Model, physics: WaterPhysics, neighbours: FindNeighbours):
+        super().__init__(model, physics, neighbours, fluid_kernel(
+            physics.smoothing, model.dim, model.scalar, physics.delta > 0,
+            neighbours.search.mode))
 
     def describe(self) -> str:
-        if self.physics.delta > 0:
-            return (f"continuity equation D rho/Dt with delta-SPH density diffusion, delta = "
-                    f"{self.physics.delta:g} (Molteni & Colagrossi 2009, hydrostatic correction of "
-                    "Fourtakas et al. 2019); fixed h")
-        return "continuity equation D rho/Dt; fixed h"
+        ph = self.physics
+        diffusion = (f" with delta-SPH density diffusion, delta = {ph.delta:g} (Molteni & "
+                     "Colagrossi 2009, hydrostatic correction of Fourtakas et al. 2019)"
+                     if ph.delta > 0 else "")
+        g = tuple(float(c) for c in ph.gravity)
+        return (f"continuity equation D rho/Dt{diffusion}; symmetric pressure force, Monaghan "
+                f"viscosity alpha = {ph.alpha:g} (no beta), gravity g = {g}; one loop, fixed h")
 
     def __call__(self, p) -> None:
-        self.model.launch(self.kernel, self.model.n_moving, [self.grid.id, p, self.params])
-
-
-class WaterForces(_NeighbourStage):
-    name = "forces"
-    refresh_on_output = False
-
-    def __init__(self, model: Model, physics: WaterPhysics, grid: BuildNeighbourGrid):
-        super().__init__(model, physics, grid,
-                         force_kernel(physics.smoothing, model.dim, model.scalar))
-
-    def describe(self) -> str:
-        g = tuple(float(c) for c in self.physics.gravity)
-        return (f"symmetric pressure force, Monaghan viscosity alpha = {self.physics.alpha:g} "
-                f"(no beta), gravity g = {g}")
-
-    def __call__(self, p) -> None:
-        self.model.launch(self.kernel, self.model.n_moving, [self.grid.id, p, self.params])
+        self.model.launch(self.kernel, self.model.n_moving, [self.search.struct, p, self.params])

@@ -9,9 +9,28 @@ import warp as wp
 from ...kernels.common import vector_type
 
 
+#: |x| below which (1 + x)^(1/7) - 1 is its five-term series (the next term, 0.0169 x^6, is
+#: below the precision's rounding of the result); pow beyond
+SERIES_LIMIT = {4: 3e-2, 8: 1e-3}
+
+
 @functools.cache
 def water_terms(T) -> SimpleNamespace:
     V = vector_type(T)
+    limit = T(SERIES_LIMIT[wp.types.type_size_in_bytes(T)])
+    # the constants made here, in Python's float64: written inside a wp.func, 1.0 / 7.0 would
+    # be a float32 division (a float64 run would get 1/7 to 7 digits)
+    c1, c2, c3, c4, c5 = (T(c) for c in (1 / 7, -3 / 49, 13 / 343, -65 / 2401, 351 / 16807))
+    seventh = T(1.0 / 7.0)
+
+    @wp.func
+    def seventh_root_minus_one(x: T) -> T:
+        """(1 + x)^(1/7) - 1: the binomial series to x^5 for small |x| (the hydrostatic
+        correction's argument rho0 g dz / B is below 1e-3 in a dam break; a pow per pair cost a
+        third of the fluid pass), pow beyond."""
+        if wp.abs(x) < limit:
+            return x * (c1 + x * (c2 + x * (c3 + x * (c4 + x * c5))))
+        return wp.pow(T(1.0) + x, seventh) - T(1.0)
 
     @wp.func
     def continuity(m_j: T, v_ij: V, grad_w: V) -> T:
@@ -26,7 +45,7 @@ def water_terms(T) -> SimpleNamespace:
             2 (rho_j - rho_i - rho^H_ji) x_ji . grad_i W_ij / (r^2 + 0.01 h^2) m_j / rho_j,
             rho^H_ji = rho0 ((1 + rho0 g . x_ji / B)^(1/7) - 1);
         the sum is multiplied by delta h c0."""
-        rho_h = rho0 * (wp.pow(T(1.0) + rho0 * wp.dot(g, -dx) / b, T(1.0 / 7.0)) - T(1.0))
+        rho_h = rho0 * seventh_root_minus_one(rho0 * wp.dot(g, -dx) / b)
         return T(2.0) * (rho_j - rho_i - rho_h) * wp.dot(-dx, grad_w) / (
             r * r + T(0.01) * h * h) * m_j / rho_j
 
@@ -36,5 +55,6 @@ def water_terms(T) -> SimpleNamespace:
         s_ij = (P_i / rho_i^2 + P_j / rho_j^2) dW (Monaghan 1994, eq. 2.6), a_i = P_i/rho_i^2."""
         return a_i * dw + a_j * dw
 
-    return SimpleNamespace(continuity=continuity, delta_sph=delta_sph,
+    return SimpleNamespace(seventh_root_minus_one=seventh_root_minus_one,
+                           continuity=continuity, delta_sph=delta_sph,
                            symmetric_pressure=symmetric_pressure)

@@ -1,0 +1,80 @@
+"""The Verlet list against the grid (issue 16): each water kernel gives the grid's result to
+round-off over a list, also after the particles moved within half the skin and for particles
+whose list did not fit its capacity; a list is rebuilt when it must be."""
+
+import numpy as np
+import pytest
+import warp as wp
+
+from warpsph.config import NeighbourMode
+
+from ..device import DEVICE
+from .test_water import water_state
+
+STAGES = ("eos", "walls", "fluid")
+OUTPUTS = ("pressure", "rho_pred", "sound_speed", "drho_dt", "accel")
+
+
+def evaluate(mode, seed=3, dim=2, move=None, capacity=None):
+    """The water stages over the grid or a list built before the particles moved by ``move``
+    (in units of the skin, in random directions)."""
+    model, scheme, p, ic = water_state(dim, seed=seed, neighbours=NeighbourMode(mode))
+    search = scheme.neighbours
+    if capacity is not None:  # rebuilt smaller than it needs
+        search.struct.index = wp.zeros(capacity, dtype=wp.int32, device=DEVICE)
+        search.struct.capacity = capacity
+        search.invalidate()
+        scheme.stage("neighbours")(p)
+    if move is not None:
+        rng = np.random.default_rng(seed + 1)
+        step = rng.normal(size=(model.n, 3))
+        step[:, dim:] = 0
+        step[model.n_fluid:] = 0  # walls stay
+        step *= move * search.skin / np.linalg.norm(step, axis=1, keepdims=True).clip(1e-30)
+        p.x.assign(p.x.numpy() + step)
+        if mode == "grid":
+            scheme.stage("neighbours")(p)
+    for name in STAGES:
+        scheme.stage(name)(p)
+    return {name: getattr(p, name).numpy().copy() for name in OUTPUTS}, scheme, model
+
+
+def assert_same(a, b, n_fluid):
+    for name in OUTPUTS:
+        x, y = a[name], b[name]
+        if name in ("drho_dt", "accel"):
+            x, y = x[:n_fluid], y[:n_fluid]
+        scale = np.abs(x).max()
+        np.testing.assert_allclose(y, x, rtol=1e-11, atol=1e-12 * scale, err_msg=name)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_list_gives_the_grids_results(dim):
+    grid, _, model = evaluate("grid", dim=dim)
+    listed, scheme, _ = evaluate("list", dim=dim)
+    assert scheme.neighbours.builds == 1 and scheme.neighbours.struct.capacity > 0
+    start = scheme.neighbours.struct.start.numpy()
+    assert start[-1] <= scheme.neighbours.struct.capacity  # every particle on its list
+    assert_same(grid, listed, model.n_fluid)
+    assert np.abs(grid["drho_dt"][:model.n_fluid]).max() > 0
+
+
+def test_a_list_holds_while_the_particles_moved_less_than_half_the_skin():
+    """Built before the particles moved by 0.49 skin: still every pair within the support."""
+    grid, _, model = evaluate("grid", move=0.49)
+    listed, scheme, _ = evaluate("list", move=0.49)
+    assert scheme.neighbours.builds == 1  # not rebuilt: the old list served
+    assert_same(grid, listed, model.n_fluid)
+    search = scheme.neighbours
+    assert not search.due(0.2 * search.skin, 0.0, 0.0)
+    assert not search.due(0.49 * search.skin, 0.0, 0.0)  # 2 x 0.49 < 0.99 (the margin)
+    assert search.due(0.5 * search.skin, 0.0, 0.0)
+    assert search.due(0.4 * search.skin, 1.0, 0.2 * search.skin)  # the next drift counts
+
+
+def test_particles_beyond_the_capacity_query_the_grid():
+    grid, _, model = evaluate("grid")
+    listed, scheme, _ = evaluate("list", capacity=200)  # room for a few particles only
+    start = scheme.neighbours.struct.start.numpy()
+    assert (start[1:] > 200).sum() > model.n // 2  # most particles took the fallback
+    assert_same(grid, listed, model.n_fluid)
