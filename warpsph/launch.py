@@ -65,12 +65,33 @@ def _pool(workers: int) -> ThreadPoolExecutor:
     return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="warpsph-launch")
 
 
+_SCALARS = (wp.float16, wp.float32, wp.float64, wp.int8, wp.int16, wp.int32, wp.int64,
+            wp.uint8, wp.uint16, wp.uint32, wp.uint64)
+
+
+def _arg_key(a):
+    """What identifies a launch argument for the recorded launches: the value of a number, the
+    identity of anything else (arrays, structs: made once and kept; a struct that changes is
+    replaced by a new one, see NeighbourSearch)."""
+    if isinstance(a, (bool, int, float, str)):
+        return ("value", type(a), a)
+    if type(a) in _SCALARS:
+        return ("scalar", type(a), a.value)
+    if isinstance(a, PerWorker):
+        return ("per worker", tuple(id(v) for v in a.values))
+    return ("object", id(a))
+
+
 class Launcher:
     """Launches kernels over particle ranges on ``threads`` CPU threads (one on CUDA).
 
     The range is cut into up to ``CHUNKS_PER_THREAD`` chunks per thread, which the threads take
     in turn as they finish (work differs between particles: the smoothing-length iteration,
     denser regions), so no thread waits for one that drew the expensive half.
+
+    The launches of a call are recorded (``wp.launch(..., record_cmd=True)``) and replayed while
+    the same kernel is called over the same range with the same arguments, as every step calls
+    them: a replay costs a few microseconds where packing the arguments of a launch cost 15-25.
     """
 
     CHUNKS_PER_THREAD = 16
@@ -80,6 +101,8 @@ class Launcher:
             raise ValueError(f"threads must be >= 1, not {threads}")
         self.device = device
         self.threads = threads if wp.get_device(device).is_cpu else 1
+        #: (kernel, start, count, workers) -> (argument key, arguments, launches[worker][chunk])
+        self._recorded: dict = {}
 
     def workers(self, count: int, per_item: int = 1) -> int:
         """How many threads a launch over ``count`` items of ``per_item`` particles runs on."""
@@ -93,18 +116,15 @@ class Launcher:
         if count <= 0:
             return
         workers = self.workers(count, per_item) if split else 1
-        parts = 1 if workers == 1 else min(workers * self.CHUNKS_PER_THREAD,
-                                           count * per_item // MIN_CHUNK, count)
-        ranges = chunks(start, start + count, parts)
+        launches = self.recorded(kernel, count, args, start, workers, per_item)
         taken = itertools.count()  # next() is atomic under the GIL
 
         def work(worker: int) -> None:
-            worker_args = [a.values[worker] if isinstance(a, PerWorker) else a for a in args]
+            mine = launches[worker]
             for k in iter(lambda: next(taken), None):
-                if k >= len(ranges):
+                if k >= len(mine):
                     return
-                offset, size = ranges[k]
-                wp.launch(kernel, dim=size, inputs=[offset, *worker_args], device=self.device)
+                mine[k].launch()
 
         if workers == 1:
             work(0)
@@ -117,3 +137,23 @@ class Launcher:
             raise interrupt
         for f in futures:
             f.result()
+
+    def recorded(self, kernel, count: int, args: list, start: int, workers: int,
+                 per_item: int) -> list[list]:
+        """The launches of every chunk for every worker, recorded once per argument list."""
+        site = (kernel, start, count, workers)
+        key = tuple(_arg_key(a) for a in args)
+        entry = self._recorded.get(site)
+        if entry is None or entry[0] != key:
+            parts = 1 if workers == 1 else min(workers * self.CHUNKS_PER_THREAD,
+                                               count * per_item // MIN_CHUNK, count)
+            ranges = chunks(start, start + count, parts)
+            launches = []
+            for worker in range(workers):
+                worker_args = [a.values[worker] if isinstance(a, PerWorker) else a for a in args]
+                launches.append([wp.launch(kernel, dim=size, inputs=[offset, *worker_args],
+                                           device=self.device, record_cmd=True)
+                                 for offset, size in ranges])
+            entry = (key, list(args), launches)  # the arguments kept alive: their ids stay theirs
+            self._recorded[site] = entry
+        return entry[2]

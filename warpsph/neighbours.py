@@ -133,25 +133,35 @@ class NeighbourSearch:
     def invalidate(self) -> None:
         self.stale = True
 
+    def _replace(self, **changes) -> None:
+        """A new struct with ``changes``: the launches recorded with the old one are not
+        replayed with stale fields (warpsph.launch records arguments by identity)."""
+        new = Neighbours()
+        for name in ("grid", "start", "index", "capacity", "skin"):
+            setattr(new, name, changes.get(name, getattr(self.struct, name)))
+        self.struct = new
+
     def reserve(self, entries: int) -> None:
         """Room for ``entries`` candidates (with headroom); the next update rebuilds."""
         if entries > self.struct.capacity:
             capacity = int(LIST_HEADROOM * entries) + 64
-            self.struct.index = wp.zeros(capacity, dtype=wp.int32, device=self.grid.device)
-            self.struct.capacity = capacity
+            self._replace(index=wp.zeros(capacity, dtype=wp.int32, device=self.grid.device),
+                          capacity=capacity)
         self.stale = True
 
     def update(self, p, launch) -> None:
         """The grid (every step in grid mode) and, where stale, the list, over p.x."""
         if self.mode == "grid":
             self.grid.build(p.x)
-            self.struct.grid = self.grid.id
+            if self.struct.grid != self.grid.id:
+                self._replace(grid=self.grid.id)
             return
         if not self.stale:
             return
         grid, T = self.grid, self.grid.scalar
         grid.build(p.x)
-        self.struct.grid = grid.id
+        if self.struct.grid != grid.id:
+            self._replace(grid=grid.id)
         radius = T(self.radius + self.skin)
         launch(self.count_kernel, self.n, [grid.id, p.x, radius, self.counts])
         wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import warp as wp
+from threadpoolctl import threadpool_limits
 
 from . import __version__
 from .config import ConfigError, Precision, RunOptions, to_jsonable
@@ -246,7 +247,8 @@ class Simulation:
         setup_time = compile_time = float("nan")
         step_start = None
         progress = Progress(self.options.quiet, t_end, t_start=c.t)
-        with StopRequest() as stop:
+        # --threads N means N busy threads: NumPy's BLAS must not start its own on the host
+        with StopRequest() as stop, threadpool_limits(limits=1):
             try:
                 compile_start = time.perf_counter()
                 self.compile()

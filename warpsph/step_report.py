@@ -76,6 +76,13 @@ class StepReport:
         self.newton_failed = scheme.newton_failed
         self.specs = probe_specs(probes, dev)
         self.start = identity()
+        # their arguments never change: recorded once, replayed every step
+        self._finish = wp.launch(self.finish, 1, inputs=[
+            self.partials, self.blocks, self.start, self.params, self.newton_failed,
+            scheme.neighbours.struct.start, self.clock, self.dt, self.record],
+            device=dev, record_cmd=True)
+        self._advance = wp.launch(self.advance_kernel, 1, inputs=[self.clock], device=dev,
+                                  record_cmd=True)
 
     @property
     def kernels(self) -> list:
@@ -92,7 +99,7 @@ class StepReport:
 
     def advance(self) -> None:
         """The clock's time becomes the time after the step (launched at the end of a step)."""
-        wp.launch(self.advance_kernel, 1, inputs=[self.clock], device=self.model.device)
+        self._advance.launch()
 
     def reduce(self, p) -> None:
         """Launch the report's kernels over the particles ``p`` (no copy)."""
@@ -100,10 +107,7 @@ class StepReport:
         model.launch(self.partial, self.blocks,
                      [model.n, model.n_moving, p, self.params, self.specs, len(self.probes),
                       self.start, self.partials], per_item=BLOCK)
-        wp.launch(self.finish, 1, inputs=[self.partials, self.blocks, self.start, self.params,
-                                          self.newton_failed, self.scheme.neighbours.struct.start,
-                                          self.clock, self.dt, self.record],
-                  device=model.device)
+        self._finish.launch()
 
     def read(self) -> Summary:
         """The record, copied to the host (the step's one transfer) and decoded."""

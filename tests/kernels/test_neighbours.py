@@ -21,8 +21,8 @@ def evaluate(mode, seed=3, dim=2, move=None, capacity=None):
     model, scheme, p, ic = water_state(dim, seed=seed, neighbours=NeighbourMode(mode))
     search = scheme.neighbours
     if capacity is not None:  # rebuilt smaller than it needs
-        search.struct.index = wp.zeros(capacity, dtype=wp.int32, device=DEVICE)
-        search.struct.capacity = capacity
+        search._replace(index=wp.zeros(capacity, dtype=wp.int32, device=DEVICE),
+                        capacity=capacity)
         search.invalidate()
         scheme.stage("neighbours")(p)
     if move is not None:
