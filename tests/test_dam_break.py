@@ -11,10 +11,12 @@ COARSE = ["dx=0.04"]  # a / 25
 RUN_3D = ["dim=3", "dx=0.1"]  # a / 10
 
 
-def probes(out):
+def probes(out, T=np.linspace(0.0, 3.0, 31)):
+    """The front and the column's height, from probes.csv (every step), at the times T."""
     rows = list(csv.DictReader(open(out / "probes.csv")))
-    T = np.array([float(r["t"]) for r in rows]) * np.sqrt(2 * 9.81 / 1.0)
-    return T, np.array([float(r["front_x"]) for r in rows]), np.array([float(r["column_height"]) for r in rows])
+    T_run = np.array([float(r["t"]) for r in rows]) * np.sqrt(2 * 9.81 / 1.0)
+    front, height = (np.array([float(r[k]) for r in rows]) for k in ("front_x", "column_height"))
+    return T, np.interp(T, T_run, front), np.interp(T, T_run, height)
 
 
 def assert_no_leaks(out, tank, dim, slack=0.0):
@@ -80,7 +82,8 @@ def test_dam_break_outputs_probes_and_walls(scene_run):
     report, out = scene_run("dam-break", COARSE, outputs=20)
     with open(out / "probes.csv") as f:
         assert f.readline().strip() == "t,front_x,column_height"
-    assert len(list(csv.DictReader(open(out / "probes.csv")))) == 21
+    rows = list(csv.DictReader(open(out / "probes.csv")))  # every step, the start included
+    assert len(rows) == report["steps"] + 1 and float(rows[-1]["t"]) == report["t_final"]
     header, groups = read_snapshot(out / "snapshots" / "snapshot_00020.h5")
     n_fluid, n_wall = header["NumPart_Total"][:2]
     assert n_fluid == 25 * 50 and n_wall > 0 and n_fluid + n_wall == report["n_particles"]

@@ -147,7 +147,11 @@ def cmd_show(args) -> int:
     model = Model(setup.physics.dim, len(setup.initial.m), Precision.FLOAT32, "cpu",
                   n_fluid=setup.initial.n_fluid)
     _init_warp()
-    print(f"\nscheme ({type(setup.physics).__name__}, {model.n} particles at the defaults):")
+    walls = model.n - model.n_moving
+    print(f"\nparticles at the defaults: {model.n_moving} fluid" + (f", {walls} wall" if walls else ""))
+    for box in setup.obstacles:
+        print(f"solid body: box {box.describe()}")
+    print(f"\nscheme ({type(setup.physics).__name__}):")
     for k, line in enumerate(build_scheme(setup.physics, model).stage_lines(), 1):
         print(f"  {k}. {line}")
     return EXIT_OK

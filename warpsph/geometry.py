@@ -76,6 +76,49 @@ def tank_walls(size, dx: float, layers: int, dim: int) -> np.ndarray:
     return x[~inside]
 
 
+@dataclass(frozen=True)
+class Box:
+    """A solid box (an obstacle standing in a tank): its lower and upper corners."""
+
+    lower: tuple[float, ...]
+    upper: tuple[float, ...]
+
+    def contains(self, x: np.ndarray) -> np.ndarray:
+        """Mask of the rows of ``x`` (N, 3) strictly inside the box (its first dim axes)."""
+        d = len(self.lower)
+        return np.all((x[:, :d] > np.asarray(self.lower)) & (x[:, :d] < np.asarray(self.upper)),
+                      axis=1)
+
+    def describe(self) -> str:
+        return " x ".join(f"[{lo:.4g}, {hi:.4g}]" for lo, hi in zip(self.lower, self.upper))
+
+    def shrunk(self, by: float) -> Box:
+        return Box(tuple(lo + by for lo in self.lower), tuple(hi - by for hi in self.upper))
+
+
+def box_walls(box: Box, dx: float, layers: int, dim: int,
+              fixed: tuple[int, ...] = ()) -> tuple[np.ndarray, Box]:
+    """Wall particles of a solid box, built as the tank's are: a cell-centred lattice of
+    spacing dx, ``round(length / dx)`` points along each axis, every point within ``layers``
+    spacings of a face (the inside of a large box left empty; a small one is solid); and the box
+    those particles stand for, their outer centres +- dx/2 (the tank's faces lie dx/2 outside
+    its wall particles too). Along each axis the lattice is centred on the box, except at the
+    faces listed in ``fixed`` (axis k: the lower face k, e.g. the floor it stands on, stays)."""
+    lower, upper = [], []
+    for k in range(dim):
+        count = max(1, round((box.upper[k] - box.lower[k]) / dx))
+        if k in fixed:
+            lo = box.lower[k]
+        else:
+            lo = 0.5 * (box.lower[k] + box.upper[k]) - 0.5 * count * dx
+        lower.append(lo)
+        upper.append(lo + count * dx)
+    x = lattice(lower, upper, dx, dim)
+    depth = np.min(np.concatenate([x[:, :dim] - np.asarray(lower),
+                                   np.asarray(upper) - x[:, :dim]], axis=1), axis=1)
+    return x[depth < layers * dx], Box(tuple(lower), tuple(upper))
+
+
 def tank_domain(size, thickness: float, dim: int) -> Domain:
     """The inside of an open-topped tank (as in :func:`tank_walls`) grown by the wall
     thickness on the sides and below, unbounded above: fluid beyond it went through a wall."""

@@ -1,8 +1,12 @@
-"""Probes: values a scene records at every step (written to ``probes.csv`` at every output).
+"""Probes: values a scene records at every step (``probes.csv``, one row per step, rewritten at
+every output).
 
 Extremum probes are reduced on the device with the step report (warpsph.kernels.reduce): the
-largest coordinate along an axis over the fluid, optionally only below a plane, or the largest
-speed. Their values reach the host in the report, with nothing else copied.
+largest coordinate along an axis over the fluid, optionally only below a plane or near a line
+(:class:`Highest`, :class:`WaterHeight`), or the largest speed. Point probes
+(:class:`PressureAt`) are evaluated by the scheme's point-probe kernel, a kernel-weighted
+(Shepard) average of the fluid's pressure around a point. All reach the host in the step
+report, with nothing else copied.
 """
 
 from __future__ import annotations
@@ -26,8 +30,31 @@ class Highest:
     below: float = 0.0
     empty: float = 0.0
 
-    def encode(self) -> tuple[int, int, float]:
-        return self.axis, -1 if self.below_axis is None else self.below_axis, float(self.below)
+    def encode(self) -> tuple:
+        return (self.axis, -1 if self.below_axis is None else self.below_axis, float(self.below),
+                (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0)
+
+    def value(self, reduced: float) -> float:
+        return reduced + self.offset if reduced > EMPTY else self.empty
+
+
+@dataclass(frozen=True)
+class WaterHeight:
+    """The water's height along a vertical line: the highest fluid particle within ``radius``
+    of the line through ``at`` (x in 2-D; x, y in 3-D), plus ``offset`` (half the spacing: its
+    top edge); ``empty`` (0) where the line is dry."""
+
+    name: str
+    at: tuple[float, ...]
+    radius: float
+    dim: int
+    offset: float = 0.0
+    empty: float = 0.0
+
+    def encode(self) -> tuple:
+        near = tuple(self.at) + (0.0,) * (3 - len(self.at))
+        mask = tuple(1.0 if k < self.dim - 1 else 0.0 for k in range(3))
+        return self.dim - 1, -1, 0.0, near, mask, float(self.radius)
 
     def value(self, reduced: float) -> float:
         return reduced + self.offset if reduced > EMPTY else self.empty
@@ -39,8 +66,24 @@ class FastestSpeed:
 
     name: str
 
-    def encode(self) -> tuple[int, int, float]:
-        return -1, -1, 0.0
+    def encode(self) -> tuple:
+        return -1, -1, 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0
 
     def value(self, reduced: float) -> float:
         return reduced
+
+
+@dataclass(frozen=True)
+class PressureAt:
+    """The fluid's pressure at ``point``: sum_j p_j W(|x - x_j|, h_j) / sum_j W over the fluid
+    particles within the support (a Shepard average: on a wall, of the fluid on one side of
+    it); NaN where no fluid particle reaches the point (dry)."""
+
+    name: str
+    point: tuple[float, float, float]
+
+
+def split(probes: tuple) -> tuple[tuple, tuple]:
+    """(extremum probes, point probes) of a scene's probes, each in its declared order."""
+    return (tuple(p for p in probes if not isinstance(p, PressureAt)),
+            tuple(p for p in probes if isinstance(p, PressureAt)))

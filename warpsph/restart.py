@@ -34,8 +34,7 @@ class RunCounters:
     next_output: int = 1
     first_diagnostics: DiagnosticsRow | None = None
     limiters: dict[str, int] = field(default_factory=dict)
-    probe_rows: list[dict] = field(default_factory=list)  # every step
-    probe_outputs: list[dict] = field(default_factory=list)  # at output times (probes.csv)
+    probe_rows: list[dict] = field(default_factory=list)  # every step (probes.csv)
     grid_cell: float = 0.0  # the neighbour grid's cell edge (it decides the neighbours' order)
 
 
@@ -55,7 +54,7 @@ def restart_group(memory: dict[str, np.ndarray], names: tuple[str, ...], counter
                  Fields=json.dumps(list(names)), Run=json.dumps(run),
                  FirstDiagnostics=json.dumps(astuple(counters.first_diagnostics)),
                  Limiters=json.dumps(counters.limiters), ProbeColumns=json.dumps(columns),
-                 Probes=table(counters.probe_rows), ProbeOutputs=table(counters.probe_outputs))
+                 Probes=table(counters.probe_rows))
     return group
 
 
@@ -100,8 +99,7 @@ def read_restart(path: Path, scene: str, n: int, names: tuple[str, ...], dtype: 
         step=int(attrs["Step"]), t=float(attrs["Time"]), next_output=int(attrs["NextOutput"]),
         grid_cell=float(attrs["GridCell"]),
         first_diagnostics=DiagnosticsRow(*json.loads(attrs["FirstDiagnostics"])),
-        limiters=dict(json.loads(attrs["Limiters"])), probe_rows=rows(extra["Probes"]),
-        probe_outputs=rows(extra["ProbeOutputs"]))
+        limiters=dict(json.loads(attrs["Limiters"])), probe_rows=rows(extra["Probes"]))
     return {name: extra[f"field_{name}"] for name in names}, counters
 
 

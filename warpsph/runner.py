@@ -145,11 +145,12 @@ class Simulation:
         self.scheme: Scheme = build_scheme(setup.physics, self.model)
         check_memory(self.model, self.scheme.bytes_per_particle())
         self.particles = self.scheme.allocate(setup.initial)
-        self.guard = Guard(self.model.n_moving, options.precision, setup.domain)
+        self.guard = Guard(self.model.n_moving, options.precision, setup.domain,
+                           setup.obstacles)
         #: cell edge of the memory order: fixed for the run, so that the order is canonical
         self.order = MemoryOrder(self.scheme, self.scheme.support * float(np.median(setup.initial.h)),
                                  options.reorder_every)
-        self.report = StepReport(self.scheme, setup.probes)
+        self.report = StepReport(self.scheme, setup.probes, setup.obstacles)
         self.graph = StepGraph(self) if wp.get_device(options.device).is_cuda else None
         self.frames = FrameWriter(self.out_dir)
         self.diagnostics = Diagnostics(self.out_dir / "diagnostics.csv", self.scheme.conservation)
@@ -203,8 +204,6 @@ class Simulation:
         if self.setup.probes:
             probe = {"t": t, **summary.probes}
             self.counters.probe_rows.append(probe)
-            if output:
-                self.counters.probe_outputs.append(probe)
 
     def write_snapshot(self, path: Path) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -223,8 +222,8 @@ class Simulation:
         self.frames.write(index, self.counters.t, view["x"], self.scheme.frame_fields(view))
         self.write_snapshot(self.snapshots_dir / f"snapshot_{index:05d}.h5")
         self.diagnostics.flush()
-        if self.counters.probe_outputs:
-            write_rows(self.out_dir / "probes.csv", self.counters.probe_outputs)
+        if self.counters.probe_rows:
+            write_rows(self.out_dir / "probes.csv", self.counters.probe_rows)
 
     def compile(self) -> None:
         """Load (compiling where not cached) every Warp module the run launches."""

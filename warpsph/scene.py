@@ -30,6 +30,7 @@ BUILTIN = {
     "dam-break": "warpsph.scenes.dam_break",
     "hydrostatic": "warpsph.scenes.hydrostatic",
     "noh": "warpsph.scenes.noh",
+    "dam-break-obstacle": "warpsph.scenes.dam_break_obstacle",
 }
 
 
@@ -50,6 +51,9 @@ class SceneSetup:
     probes: tuple = ()
     #: the box the moving particles must stay in; leaving it stops the run
     domain: Domain | None = None
+    #: solid bodies in it (warpsph.geometry.Box): their walls are wall particles; a fluid
+    #: particle inside one has gone through it (the report counts them, warpsph show lists them)
+    obstacles: tuple = ()
 
 
 @dataclass(frozen=True)

@@ -14,8 +14,10 @@ from dataclasses import dataclass
 import numpy as np
 import warp as wp
 
-from .kernels.reduce import BLOCK, CLOCK, OUTPUT_CRITERION, Report, Totals, identity, \
-    probe_specs, report_kernels
+from .config import ConfigError
+from .kernels.reduce import BLOCK, CLOCK, MAX_PROBES, OUTPUT_CRITERION, Report, Totals, \
+    identity, probe_specs, report_kernels
+from .probes import split
 
 
 @dataclass(frozen=True)
@@ -30,6 +32,7 @@ class Summary:
     newton_failed: bool
     list_entries: int  # the neighbour list's candidates (0 without a list)
     displacement: float  # the largest distance from the last list build
+    inside_obstacles: int  # fluid particles inside an obstacle
     speed_max: float  # the largest |v| of the fluid
     mass: float
     momentum: tuple[float, float, float]
@@ -55,11 +58,18 @@ class Summary:
         return self.kinetic_energy + self.internal_energy + self.potential_energy
 
 
+def _corners(box) -> list[tuple[float, float, float]]:
+    """An obstacle's lower and upper corners in 3 components (unused axes unbounded)."""
+    def full(c, fill):
+        return tuple(float(c[k]) if k < len(c) else fill for k in range(3))
+    return [full(box.lower, -1e300), full(box.upper, 1e300)]
+
+
 class StepReport:
     """Owns the report's device arrays (partials, the record, the clock) and launches its
     kernels for one scheme; it writes the scheme's time steps and resets its Newton flag."""
 
-    def __init__(self, scheme, probes: tuple = ()):
+    def __init__(self, scheme, probes: tuple = (), obstacles: tuple = ()):
         model = scheme.model
         self.model, self.scheme, self.probes = model, scheme, probes
         fold, time_step, Particles, Params = scheme.report_functions()
@@ -74,19 +84,31 @@ class StepReport:
         self.clock = wp.zeros(len(CLOCK), dtype=wp.float64, device=dev)
         self.dt = scheme.leapfrog.dt  # the time steps the step's kernels read
         self.newton_failed = scheme.newton_failed
-        self.specs = probe_specs(probes, dev)
+        self.extrema, self.points = split(probes)
+        self.specs = probe_specs(self.extrema, dev)
+        if self.points and scheme.point_probe_kernel is None:
+            raise ConfigError(f"{type(scheme).__name__} cannot probe pressures at points")
+        if len(self.points) > MAX_PROBES:
+            raise ConfigError(f"at most {MAX_PROBES} point probes, not {len(self.points)}")
+        self.point_positions = wp.array([q.point for q in self.points] or [(0.0, 0.0, 0.0)],
+                                        dtype=model.vector, device=dev)
+        self.point_values = wp.zeros(MAX_PROBES, dtype=wp.float64, device=dev)
+        corners = [c for box in obstacles for c in _corners(box)]
+        self.n_obstacles = len(obstacles)
+        self.obstacles = wp.array(corners or [(0.0, 0.0, 0.0)] * 2, dtype=wp.vec3d, device=dev)
         self.start = identity()
         # their arguments never change: recorded once, replayed every step
         self._finish = wp.launch(self.finish, 1, inputs=[
             self.partials, self.blocks, self.start, self.params, self.newton_failed,
-            scheme.neighbours.struct.start, self.clock, self.dt, self.record],
+            scheme.neighbours.struct.start, self.point_values, self.clock, self.dt, self.record],
             device=dev, record_cmd=True)
         self._advance = wp.launch(self.advance_kernel, 1, inputs=[self.clock], device=dev,
                                   record_cmd=True)
 
     @property
     def kernels(self) -> list:
-        return [self.partial, self.finish, self.advance_kernel]
+        point = [self.scheme.point_probe_kernel] if self.points else []
+        return [self.partial, self.finish, self.advance_kernel] + point
 
     def set_clock(self, t: float, t_out: float) -> None:
         """Host -> device: the time and the next output time (at the start and after an
@@ -104,9 +126,12 @@ class StepReport:
     def reduce(self, p) -> None:
         """Launch the report's kernels over the particles ``p`` (no copy)."""
         model = self.model
+        if self.points:
+            self.scheme.point_probes(p, self.point_positions, self.point_values)
         model.launch(self.partial, self.blocks,
-                     [model.n, model.n_moving, p, self.params, self.specs, len(self.probes),
-                      self.start, self.partials], per_item=BLOCK)
+                     [model.n, model.n_moving, p, self.params, self.specs, len(self.extrema),
+                      self.obstacles, self.n_obstacles, self.start, self.partials],
+                     per_item=BLOCK)
         self._finish.launch()
 
     def read(self) -> Summary:
@@ -121,6 +146,7 @@ class StepReport:
             landing=bool(r["landing"]), limiter_next=limiter,
             newton_failed=bool(r["newton_failed"]), list_entries=int(r["list_entries"]),
             displacement=float(tot["displacement"]), speed_max=float(tot["speed"]),
+            inside_obstacles=int(tot["inside"]),
             mass=float(tot["mass"]),
             momentum=tuple(float(c) for c in tot["momentum"]),
             momentum_abs_sum=float(tot["momentum_abs"]), kinetic_energy=float(tot["kinetic"]),
@@ -130,5 +156,6 @@ class StepReport:
             u_min=float(tot["u_min"]), finite=bool(tot["finite"]),
             lower=np.array(tot["lower"]), upper=np.array(tot["upper"]),
             all_lower=np.array(tot["all_lower"]), all_upper=np.array(tot["all_upper"]),
-            probes={probe.name: probe.value(float(v)) for probe, v in zip(self.probes,
-                                                                          tot["probes"])})
+            probes={**{probe.name: probe.value(float(v))
+                       for probe, v in zip(self.extrema, tot["probes"])},
+                    **{probe.name: float(v) for probe, v in zip(self.points, r["points"])}})

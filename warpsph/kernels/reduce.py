@@ -54,6 +54,7 @@ class Totals:
     all_lower: wp.vec3d  # every particle's (walls too)
     all_upper: wp.vec3d
     criteria: wp.vec3d  # two minima and a maximum of the scheme's time-step quantities
+    inside: int  # fluid particles inside an obstacle (gone through it)
     displacement: wp.float64  # the largest distance from the last neighbour-list build
     speed: wp.float64  # the largest |v| of the fluid
     probes: Probes
@@ -70,17 +71,23 @@ class Report:
     criterion: wp.float64  # ... and the scheme's criterion that set it (OUTPUT_CRITERION)
     newton_failed: int  # a smoothing-length iteration failed since the last report
     list_entries: int  # the neighbour list's candidates (more than its capacity: rebuild)
+    points: Probes  # the point probes' values (the scheme's point-probe kernel)
     totals: Totals
 
 
 @wp.struct
 class ProbeSpec:
     """Largest coordinate ``axis`` (or, with axis = -1, speed) over the fluid particles with
-    x[below_axis] < below (below_axis = -1: all)."""
+    x[below_axis] < below (below_axis = -1: all) and within ``near_radius`` of the point
+    ``near`` in the axes where ``near_mask`` is 1 (a vertical line in 3-D; near_radius <= 0:
+    all)."""
 
     axis: int
     below_axis: int
     below: wp.float64
+    near: wp.vec3d
+    near_mask: wp.vec3d
+    near_radius: wp.float64
 
 
 def identity() -> Totals:
@@ -120,6 +127,7 @@ def combine(a: Totals, b: Totals) -> Totals:
     out.criteria = wp.vec3d(wp.min(a.criteria[0], b.criteria[0]),
                             wp.min(a.criteria[1], b.criteria[1]),
                             wp.max(a.criteria[2], b.criteria[2]))
+    out.inside = a.inside + b.inside
     out.displacement = wp.max(a.displacement, b.displacement)
     out.speed = wp.max(a.speed, b.speed)
     out.probes = wp.max(a.probes, b.probes)
@@ -139,7 +147,8 @@ def report_kernels(fold, time_step, Particles, Params, T):
 
     @wp.kernel(enable_backward=False)
     def partial(offset: int, n: int, n_moving: int, p: Particles, params: Params,
-                probes: wp.array(dtype=ProbeSpec), n_probes: int, start: Totals,
+                probes: wp.array(dtype=ProbeSpec), n_probes: int,
+                obstacles: wp.array(dtype=wp.vec3d), n_obstacles: int, start: Totals,
                 partials: wp.array(dtype=Totals)):
         b = wp.tid() + offset
         acc = start
@@ -165,19 +174,28 @@ def report_kernels(fold, time_step, Particles, Params, T):
                     wp.isfinite(p.pressure[i]))
                 for k in range(n_probes):
                     spec = probes[k]
-                    if spec.below_axis < 0 or x[spec.below_axis] < spec.below:
+                    off = wp.cw_mul(x - spec.near, spec.near_mask)
+                    near = spec.near_radius <= wp.float64(0.0) or (
+                        wp.dot(off, off) < spec.near_radius * spec.near_radius)
+                    if near and (spec.below_axis < 0 or x[spec.below_axis] < spec.below):
                         q = wp.length(v)
                         if spec.axis >= 0:
                             q = x[spec.axis]
                         acc.probes[k] = wp.max(acc.probes[k], q)
+                for k in range(n_obstacles):
+                    lo = obstacles[2 * k]
+                    hi = obstacles[2 * k + 1]
+                    if x[0] > lo[0] and x[1] > lo[1] and x[2] > lo[2] and x[0] < hi[0] and (
+                            x[1] < hi[1] and x[2] < hi[2]):
+                        acc.inside += 1
                 acc = fold(p, params, i, acc)
         partials[b] = acc
 
     @wp.kernel(enable_backward=False)
     def finish(partials: wp.array(dtype=Totals), count: int, start: Totals, params: Params,
                newton_failed: wp.array(dtype=int), list_start: wp.array(dtype=wp.int32),
-               clock: wp.array(dtype=wp.float64), dt: wp.array(dtype=T),
-               report: wp.array(dtype=Report)):
+               points: wp.array(dtype=wp.float64), clock: wp.array(dtype=wp.float64),
+               dt: wp.array(dtype=T), report: wp.array(dtype=Report)):
         tot = start
         for b in range(count):
             tot = combine(tot, partials[b])
@@ -209,6 +227,8 @@ def report_kernels(fold, time_step, Particles, Params, T):
         r.criterion = criterion
         r.newton_failed = newton_failed[0]
         r.list_entries = list_start[list_start.shape[0] - 1]
+        for k in range(MAX_PROBES):
+            r.points[k] = points[k]
         r.totals = tot
         report[0] = r
         newton_failed[0] = 0
@@ -225,7 +245,8 @@ def probe_specs(probes, device: str) -> wp.array:
     specs = []
     for probe in probes:
         spec = ProbeSpec()
-        spec.axis, spec.below_axis, spec.below = probe.encode()
+        spec.axis, spec.below_axis, spec.below, near, mask, radius = probe.encode()
+        spec.near, spec.near_mask, spec.near_radius = wp.vec3d(*near), wp.vec3d(*mask), radius
         specs.append(spec)
     if len(specs) > MAX_PROBES:
         raise ValueError(f"at most {MAX_PROBES} extremum probes, not {len(specs)}")

@@ -107,6 +107,11 @@ class Scheme:
         """Every allocated field on the host, by field name (for restarts)."""
         return fields_.host(p, self.fields)
 
+    point_probe_kernel = None  # a scheme that can probe the pressure at points has one
+
+    def point_probes(self, p, points, values) -> None:
+        raise NotImplementedError(f"{type(self).__name__} has no point probes")
+
     def newton_failure(self, p):
         """The error of a failed smoothing-length iteration (schemes with adaptive h)."""
         from ..errors import SimulationError

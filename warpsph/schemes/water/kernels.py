@@ -187,3 +187,49 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
         p.accel[i] = sums.accel + params.gravity
 
     return fluid
+
+
+@functools.cache
+def pressure_probe_kernel(kind: SmoothingKind, dim: int, T):
+    """Kernel: the Shepard average of the fluid's pressure around each probe point (the grid's
+    query, widened by a list's skin where there is one: the build's grid finds the fluid that has
+    moved since)."""
+    V = vector_type(T)
+    sm = smoothing(kind, dim, T)
+    shape, norm = sm.f, sm.norm
+    support = T(sm.support)
+    Particles, Params = water_particles(T), water_struct(T)
+
+    @wp.struct
+    class ProbeSelf:
+        w_norm: T
+
+    @wp.struct
+    class ProbeSums:
+        w: wp.float64
+        p: wp.float64
+
+    @wp.func
+    def probe_pair(p: Particles, params: Params, me: ProbeSelf, j: int, dx: V, r2: T,
+                   acc: ProbeSums) -> ProbeSums:
+        if p.kind[j] == 0:
+            w = wp.float64(me.w_norm * shape(wp.sqrt(r2) / params.h))
+            acc.w += w
+            acc.p += w * wp.float64(p.pressure[j])
+        return acc
+
+    loop = neighbour_loop(probe_pair, Particles, Params, ProbeSelf, ProbeSums, T, "grid")
+
+    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
+    def pressure_at(offset: int, nb: Neighbours, p: Particles, params: Params,
+                    points: wp.array(dtype=V), values: wp.array(dtype=wp.float64)):
+        k = wp.tid() + offset
+        me = ProbeSelf()
+        me.w_norm = norm(T(1.0) / params.h)
+        sums = loop(nb, p, params, me, 0, points[k], support * params.h, ProbeSums())
+        value = wp.float64(wp.nan)
+        if sums.w > wp.float64(0.0):
+            value = sums.p / sums.w
+        values[k] = value
+
+    return pressure_at

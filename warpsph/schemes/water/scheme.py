@@ -11,6 +11,7 @@ from ..stages import FindNeighbours
 from .parameters import WaterPhysics
 from .particles import FIELDS
 from .report import CRITERIA, report_functions, report_params
+from .kernels import pressure_probe_kernel
 from .stages import AdamiWalls, FluidPass, TaitEOS
 
 
@@ -40,6 +41,16 @@ class WaterScheme(Scheme):
         stages += (FluidPass(model, physics, neighbours),)
         empty = frozenset() if physics.neighbours.value == "list" else frozenset({"x_build"})
         super().__init__(physics, model, stages, empty)
+
+    @property
+    def point_probe_kernel(self):
+        return pressure_probe_kernel(self.physics.smoothing, self.model.dim, self.model.scalar)
+
+    def point_probes(self, p, points, values) -> None:
+        """``values[k]``: the fluid's pressure at ``points[k]`` (warpsph.probes.PressureAt)."""
+        self.model.launch(self.point_probe_kernel, points.shape[0],
+                          [self.neighbours.struct, p, self.stage("fluid").params, points, values],
+                          split=False)
 
     def report_functions(self):
         return report_functions(self.model.scalar)
