@@ -1,0 +1,594 @@
+#!/usr/bin/env python3
+"""Peer benchmark: PySPH 1.0b2's bundled examples against warpsph on the same problems.
+
+    python benchmarks/peers.py setup [--pysph-venv DIR]
+    python benchmarks/peers.py run [--cases LIST] [--threads 1,2] [--repeat K] [--quick]
+                                   [--work DIR] [--out PEERS.md] [--pysph-venv DIR]
+    python benchmarks/peers.py report [--work DIR] [--out PEERS.md]
+
+Set-up. PySPH goes into a venv of its own (default ~/.cache/warpsph-peers/pysph-venv), not
+into warpsph's, so that ``pip install -e ".[test]"`` stays as it is. ``setup`` runs
+
+    python3 -m venv DIR
+    DIR/bin/pip install wheel setuptools numpy Cython mako cyarray compyle pytools
+    DIR/bin/pip install --no-build-isolation pysph==1.0b2
+
+(on these machines PySPH's build needs ``wheel`` in the venv: without it the metadata step
+fails with "invalid command 'bdist_wheel'"). PySPH compiles each example's equations with
+Cython and the system C compiler on first use (cached under ~/.pysph).
+
+Timing. Every job is a subprocess: process CPU time is the getrusage(RUSAGE_CHILDREN)
+delta (user + sys, all threads), wall time is time.monotonic around it. The jobs of a case
+run alternately (A B A B ... for --repeat K), after one untimed warm-up run of every job
+(PySPH's Cython build, Warp's kernel compilation). 1 thread: PySPH's serial build, warpsph
+``--threads 1``; 2 threads: PySPH ``--openmp``, warpsph ``--threads 2``; every job runs with
+OMP_NUM_THREADS = OPENBLAS_NUM_THREADS = MKL_NUM_THREADS = the thread count. During each run
+the machine's foreign load (CPU of /proc/stat minus the job's own) and os.getloadavg are
+recorded, and the job's threads' CPU time is sampled from /proc/PID/task/*/stat (busy
+threads: above 10 % of the wall time).
+
+Errors. PySPH's outputs are converted to plain arrays by ``peers_pysph.py plain`` (run with
+PySPH's python); every error of both codes is then computed by ``peer_metrics.py``.
+
+Results go to WORK/runs.jsonl (one record per run; default WORK: runs/peers, runs/peers-quick
+with --quick) and the report to --out (default benchmarks/PEERS.md; WORK/PEERS.md with
+--quick). --quick shortens t_end to check the harness in a few minutes.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import resource
+import shutil
+import subprocess
+import sys
+import threading
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+DEFAULT_VENV = os.path.join(os.path.expanduser('~'), '.cache', 'warpsph-peers', 'pysph-venv')
+PYSPH_HELPER = os.path.join(HERE, 'peers_pysph.py')
+SETUP_COMMANDS = [
+    ['{py}', '-m', 'venv', '{venv}'],
+    ['{venv}/bin/pip', 'install', 'wheel', 'setuptools', 'numpy', 'Cython', 'mako', 'cyarray',
+     'compyle', 'pytools'],
+    ['{venv}/bin/pip', 'install', '--no-build-isolation', 'pysph==1.0b2'],
+]
+
+
+def fail(msg, code=2):
+    print('peers.py: error: ' + msg, file=sys.stderr)
+    sys.exit(code)
+
+
+# ------------------------------------------------------------------------------- cases --
+def P(case, args, quick):
+    """A PySPH job: peers_pysph.py case CASE ARGS (quick: ARGS with --tf QUICK)."""
+    return dict(code='pysph', case=case, args=args, quick=quick)
+
+
+def W(scene, sets, precision, quick):
+    """A warpsph job: warpsph run SCENE --set ... (quick: t_end=QUICK)."""
+    return dict(code='warpsph', scene=scene, sets=sets, precision=precision, quick=quick)
+
+
+F53 = '1.6666666666666667'
+# case -> (metric, description, [(label, job)]); the first warpsph job is the one compared
+# in the summary. Dam breaks: a = column width along x, H = column height (metric inputs).
+CASES = {
+    'sod720': ('sod', 'Sod tube, about 720 particles in [-0.5, 0.5], t 0.15', [
+        ('PySPH nl640', P('sod', '--nl 640', 0.03)),
+        ('warpsph nl640', W('shock-tube', 'n_left=640 t_end=0.15', 'float64', 0.03)),
+        ('warpsph nl440', W('shock-tube', 'n_left=440 t_end=0.15', 'float64', 0.03)),
+    ]),
+    'sod2880': ('sod', 'Sod tube, about 2880 particles in [-0.5, 0.5], t 0.15', [
+        ('PySPH nl2560', P('sod', '--nl 2560', 0.03)),
+        ('warpsph nl2560', W('shock-tube', 'n_left=2560 t_end=0.15', 'float64', 0.03)),
+        ('warpsph nl1760', W('shock-tube', 'n_left=1760 t_end=0.15', 'float64', 0.03)),
+    ]),
+    'sedov': ('sedov', 'Sedov 2-D, 104^2 = 10 816 particles, t 0.1', [
+        ('PySPH', P('sedov', '', 0.01)),
+        ('warpsph', W('sedov', 'dim=2 n=104 t_end=0.1 gamma=' + F53, 'float64', 0.01)),
+    ]),
+    'noh': ('noh', 'Noh 2-D, r_s / dx = 10 at t_end', [
+        ('PySPH', P('noh', '', 0.02)),
+        ('warpsph', W('noh', 'dim=2 n=100 t_end=0.3', 'float64', 0.03)),
+    ]),
+    'db2d': ('db2d', 'dam break 2-D, dx 0.02, t 0.68 s', [
+        ('PySPH', dict(P('db2d', '--dx 0.02 --tf 0.68', 0.1), a=1.0, H=2.0, dx=0.02)),
+        ('warpsph f32', dict(W('dam-break', '', 'float32', 0.1), a=1.0, H=2.0, dx=0.02)),
+        ('warpsph f64', dict(W('dam-break', '', 'float64', 0.1), a=1.0, H=2.0, dx=0.02)),
+    ]),
+    'db3d': ('db3d', 'dam break 3-D, dx 0.1, t 0.68 s (different geometries, see below)', [
+        ('PySPH', dict(P('db3d', '--dx 0.1 --tf 0.68', 0.1), a=1.228, H=0.55, dx=0.1)),
+        ('warpsph', dict(W('dam-break', 'dim=3 dx=0.1', 'float32', 0.1), a=1.0, H=2.0,
+                         dx=0.1)),
+    ]),
+}
+ORDER = list(CASES)
+
+
+# ------------------------------------------------------------------------------ running --
+def cpu_busy_s():
+    with open('/proc/stat') as f:
+        v = [int(x) for x in f.readline().split()[1:]]
+    return (v[0] + v[1] + v[2] + v[5] + v[6] + v[7]) / os.sysconf('SC_CLK_TCK')
+
+
+class ThreadSampler(threading.Thread):
+    """Samples the CPU time of every thread of a process from /proc/PID/task/*/stat."""
+
+    def __init__(self, pid, period=0.5):
+        super().__init__(daemon=True)
+        self.pid, self.period, self.done = pid, period, threading.Event()
+        self.threads = {}  # tid -> [name, cpu s]
+
+    def sample(self):
+        tick = os.sysconf('SC_CLK_TCK')
+        base = '/proc/%d/task' % self.pid
+        try:
+            tids = os.listdir(base)
+        except OSError:
+            return
+        for tid in tids:
+            try:
+                with open('%s/%s/stat' % (base, tid)) as f:
+                    s = f.read()
+            except OSError:
+                continue
+            name = s[s.index('(') + 1:s.rindex(')')]
+            fields = s[s.rindex(')') + 2:].split()
+            cpu = (int(fields[11]) + int(fields[12])) / tick  # utime, stime
+            self.threads[tid] = [name, max(cpu, self.threads.get(tid, [0, 0.0])[1])]
+
+    def run(self):
+        while not self.done.wait(self.period):
+            self.sample()
+
+
+def job_command(job, outdir, threads, quick, warm, pysph_python):
+    env = dict(os.environ)
+    for k in ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'):
+        env[k] = str(threads)
+    if job['code'] == 'pysph':
+        args = job['args'].split()
+        if quick:
+            args += ['--tf', str(job['quick'])]
+        cmd = [pysph_python, PYSPH_HELPER, 'case', job['case']] + args + \
+            ['-q', '-d', outdir, '--pfreq', '1000000000']
+        if warm:
+            cmd += ['--max-steps', '2', '--disable-output']
+        if threads > 1:
+            cmd.append('--openmp')
+    else:
+        sets = dict(s.split('=', 1) for s in job['sets'].split())
+        if quick:
+            sets['t_end'] = str(job['quick'])
+        if warm:
+            sets['t_end'] = '0.001'
+        cmd = [warpsph_exe(), 'run', job['scene']]
+        for k, v in sets.items():
+            cmd += ['--set', '%s=%s' % (k, v)]
+        cmd += ['--out', outdir, '--overwrite', '--quiet', '--outputs', '1',
+                '--threads', str(threads), '--precision', job['precision']]
+    return cmd, env
+
+
+def run_job(job, outdir, threads, quick=False, warm=False, pysph_python='python3'):
+    """Runs one job; returns its record (timing, load, threads, the code's own figures)."""
+    if os.path.exists(outdir):
+        shutil.rmtree(outdir)
+    os.makedirs(os.path.dirname(outdir), exist_ok=True)
+    cmd, env = job_command(job, outdir, threads, quick, warm, pysph_python)
+    log = open(outdir + '.log', 'w')
+    load0 = os.getloadavg()
+    busy0 = cpu_busy_s()
+    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.monotonic()
+    proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
+    sampler = ThreadSampler(proc.pid)
+    sampler.start()
+    rc = proc.wait()
+    wall = time.monotonic() - t0
+    sampler.done.set()
+    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    busy1 = cpu_busy_s()
+    log.close()
+    user, sys_ = ru1.ru_utime - ru0.ru_utime, ru1.ru_stime - ru0.ru_stime
+    threads_cpu = sorted(sampler.threads.values(), key=lambda x: -x[1])
+    rec = dict(code=job['code'], threads=threads, warm=warm, quick=quick, rc=rc,
+               cmd=' '.join(cmd), env={k: env[k] for k in ('OMP_NUM_THREADS',
+                                                           'OPENBLAS_NUM_THREADS')},
+               outdir=os.path.relpath(outdir, ROOT), cpu=user + sys_, user=user, sys=sys_,
+               wall=wall, foreign_cores=(busy1 - busy0 - user - sys_) / wall,
+               loadavg_before=load0[0], loadavg_after=os.getloadavg()[0],
+               start=datetime.datetime.now().astimezone().isoformat(timespec='seconds'),
+               n_threads_seen=len(threads_cpu),
+               busy_threads=[[n, round(c, 2)] for n, c in threads_cpu if c > 0.1 * wall])
+    if job['code'] == 'pysph':
+        import glob
+        import re
+        for path in glob.glob(os.path.join(outdir, '*.log')):
+            with open(path) as f:
+                text = f.read()
+            took = re.findall(r'Run took: ([\d.]+)', text)
+            if took:
+                rec['loop_s'] = float(took[-1])
+    else:
+        path = os.path.join(outdir, 'report.json')
+        if os.path.exists(path):
+            with open(path) as f:
+                r = json.load(f)
+            rec.update(loop_s=r.get('stepping_time_s'), steps=r.get('steps'),
+                       n_particles=r.get('n_particles'), status=r.get('status'))
+    return rec
+
+
+def errors_of(metric, job, rec, pysph_python):
+    """The run's errors through peer_metrics (PySPH: converted to plain arrays first)."""
+    outdir = os.path.join(ROOT, rec['outdir'])
+    if job['code'] == 'pysph':
+        p = subprocess.run([pysph_python, PYSPH_HELPER, 'plain', outdir], capture_output=True,
+                           text=True)
+        if p.returncode:
+            return dict(metric_error=(p.stderr or p.stdout).strip().splitlines()[-1:])
+    sys.path.insert(0, HERE)
+    import peer_metrics
+    try:
+        return peer_metrics.analyse(metric, job['code'], outdir, dx=job.get('dx'),
+                                    a=job.get('a'), H=job.get('H'))
+    except Exception as e:  # recorded, not hidden: the report shows it
+        return dict(metric_error='%s: %s' % (type(e).__name__, e))
+
+
+def warpsph_exe():
+    """The warpsph entry point beside this python (its venv), else on PATH."""
+    path = os.path.dirname(sys.executable) + os.pathsep + os.environ.get('PATH', '')
+    return shutil.which('warpsph', path=path) or fail(
+        'no warpsph entry point: run with the python of warpsph\'s venv')
+
+
+def pysph_python_of(venv):
+    py = os.path.join(venv, 'bin', 'python')
+    if not os.path.exists(py):
+        fail('no PySPH venv at %s: run "python benchmarks/peers.py setup" first '
+             '(or give --pysph-venv)' % venv)
+    return py
+
+
+def cmd_run(o):
+    cases = parse_cases(o.cases)
+    threads = parse_threads(o.threads)
+    if o.repeat < 1:
+        fail('--repeat must be >= 1')
+    py = pysph_python_of(o.pysph_venv)
+    warpsph_exe()
+    work = o.work or os.path.join(ROOT, 'runs', 'peers-quick' if o.quick else 'peers')
+    out = o.out or (os.path.join(work, 'PEERS.md') if o.quick else
+                    os.path.join(HERE, 'PEERS.md'))
+    os.makedirs(work, exist_ok=True)
+    db = os.path.join(work, 'runs.jsonl')
+    with open(os.path.join(work, 'commands.txt'), 'a') as f:
+        f.write('%s  %s\n' % (datetime.datetime.now().isoformat(timespec='seconds'),
+                              ' '.join(['python', 'benchmarks/peers.py'] + sys.argv[1:])))
+    for case in cases:
+        metric, _, jobs = CASES[case]
+        for thr in threads:
+            if not o.no_warm:
+                for label, job in jobs:
+                    d = os.path.join(work, 'out', 'warm', case, '%s_t%d' % (slug(label), thr))
+                    rec = run_job(job, d, thr, o.quick, True, py)
+                    print('warm  %-8s %-16s t%d rc %d cpu %.1f s wall %.1f s' % (
+                        case, label, thr, rec['rc'], rec['cpu'], rec['wall']), flush=True)
+                    if rec['rc']:
+                        print('      see %s.log' % d, flush=True)
+            for rep in range(o.repeat):
+                for label, job in jobs:
+                    d = os.path.join(work, 'out', case, '%s_t%d_r%d' % (slug(label), thr, rep))
+                    rec = run_job(job, d, thr, o.quick, False, py)
+                    rec.update(case=case, label=label, rep=rep)
+                    if rec['rc'] == 0:
+                        rec['errors'] = errors_of(metric, job, rec, py)
+                    with open(db, 'a') as f:
+                        f.write(json.dumps(rec) + '\n')
+                    print('%-8s %-16s t%d r%d rc %d cpu %.2f s wall %.2f s foreign %.2f '
+                          'busy threads %d' % (case, label, thr, rep, rec['rc'], rec['cpu'],
+                                               rec['wall'], rec['foreign_cores'],
+                                               len(rec['busy_threads'])), flush=True)
+        write_report(work, out, py)
+    print('report -> %s' % os.path.relpath(out))
+
+
+def slug(label):
+    return label.replace(' ', '_')
+
+
+def parse_cases(text):
+    if text in ('all', ''):
+        return ORDER
+    cases = [c.strip() for c in text.split(',') if c.strip()]
+    bad = [c for c in cases if c not in CASES]
+    if bad:
+        fail('unknown case %s (cases: %s, or all)' % (', '.join(bad), ', '.join(ORDER)))
+    return cases
+
+
+def parse_threads(text):
+    try:
+        t = [int(x) for x in text.split(',')]
+    except ValueError:
+        t = [0]
+    if not t or min(t) < 1:
+        fail('--threads takes a comma-separated list of positive integers, got %r' % text)
+    return t
+
+
+def cmd_setup(o):
+    venv = o.pysph_venv
+    for c in SETUP_COMMANDS:
+        c = [a.format(py=sys.executable if o.python is None else o.python, venv=venv)
+             for a in c]
+        if c[1:3] == ['-m', 'venv'] and os.path.exists(os.path.join(venv, 'bin', 'python')):
+            continue
+        print('+ ' + ' '.join(c), flush=True)
+        if subprocess.run(c).returncode:
+            fail('setup step failed: ' + ' '.join(c), 1)
+    p = subprocess.run([os.path.join(venv, 'bin', 'python'), '-c',
+                        'import pysph; print(pysph.__version__)'], capture_output=True,
+                       text=True)
+    if p.returncode:
+        fail('PySPH does not import in %s: %s' % (venv, p.stderr.strip().splitlines()[-1:]), 1)
+    print('PySPH %s in %s' % (p.stdout.strip(), venv))
+
+
+# ------------------------------------------------------------------------------- report --
+def _versions(py, pkgs):
+    code = ('import importlib.metadata as m, platform, json\nout = {"python": '
+            'platform.python_version()}\nfor p in %r:\n    try:\n        out[p] = '
+            'm.version(p)\n    except Exception:\n        out[p] = None\nprint(json.dumps(out))'
+            % (pkgs,))
+    p = subprocess.run([py, '-c', code], capture_output=True, text=True)
+    return json.loads(p.stdout) if p.returncode == 0 else {}
+
+
+def machine(py):
+    cpu = '?'
+    with open('/proc/cpuinfo') as f:
+        for line in f:
+            if line.startswith('model name'):
+                cpu = line.split(':', 1)[1].strip()
+                break
+    gcc = subprocess.run(['gcc', '--version'], capture_output=True, text=True).stdout
+    return dict(cpu=cpu, cores=os.cpu_count(), kernel=platform.release(),
+                gcc=gcc.splitlines()[0] if gcc else None,
+                warpsph_side=_versions(sys.executable, ['warp-lang', 'numpy', 'warpsph']),
+                pysph_side=_versions(py, ['pysph', 'Cython', 'numpy', 'compyle', 'cyarray']))
+
+
+def fmt(v, nd=3):
+    if v is None:
+        return '-'
+    if isinstance(v, bool):
+        return str(v)
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if v != 0 and (abs(v) < 1e-3 or abs(v) >= 1e5):
+            return '%.*e' % (nd - 1, v)
+        return '%.*g' % (nd + 1, v)
+    return str(v)
+
+
+ERROR_ROWS = {
+    'sod': [('N_tube', 'particles in [-0.5, 0.5]'), ('L1_rho', 'L1 rho'), ('L1_u', 'L1 u'), ('L1_p', 'L1 p'),
+            ('p_star_rel', 'p* rel. error'), ('u_star_rel', 'u* rel. error')],
+    'sedov': [('R_rel', 'shock radius rel. error'), ('R_peak_rel', 'density peak radius rel. '
+                                                                   'error'),
+              ('rho_peak', 'binned peak rho (exact 4)'), ('L1_rho', 'L1 rho, r < 0.5'),
+              ('E_change', 'energy change')],
+    'noh': [('r_s_over_dx', 'r_s / dx'), ('plateau_rel', 'plateau rho rel. error'),
+            ('R_err_dx', 'shock radius error / dx'), ('R_rel', 'shock radius rel. error')],
+    'db2d': [('width_eff', 'column width (particles x dx)'), ('Z_T1', 'Z(T=1)'),
+             ('Z_T2', 'Z(T=2)'), ('Z_T3', 'Z(T=3)'), ('MM_rms', 'vs M&M rms, as run'),
+             ('MM_max', 'vs M&M max, as run'), ('MM_shift_T', 'fitted shift in T'),
+             ('MM_rms_aligned', 'vs M&M rms, aligned'),
+             ('MM_max_aligned', 'vs M&M max, aligned'),
+             ('ritter_excess', 'max excess over Ritter')],
+}
+ERROR_ROWS['db3d'] = [('a', 'a (column length along x)'), ('n2', 'n^2 = H / a')] + \
+    ERROR_ROWS['db2d'] + [('MM_note', 'note')]
+
+
+def _group(recs):
+    g = {}
+    for r in recs:
+        if r.get('warm'):
+            continue
+        g.setdefault((r['case'], r['label'], r['threads']), []).append(r)
+    return g
+
+
+def _tim(rs, key):
+    ok = [r[key] for r in rs if r['rc'] == 0]
+    if not ok:
+        return None, '-'
+    return min(ok), '%s [%s]' % (fmt(min(ok)), ', '.join(fmt(x) for x in ok))
+
+
+def write_report(work, out, py):
+    with open(os.path.join(work, 'runs.jsonl')) as f:
+        recs = [json.loads(line) for line in f if line.strip()]
+    g = _group(recs)
+    quick = any(r.get('quick') for r in recs)
+    m = machine(py)
+    try:
+        with open(os.path.join(work, 'commands.txt')) as f:
+            commands = f.read().strip().splitlines()
+    except OSError:
+        commands = []
+    L = ['# Peer benchmark: PySPH 1.0b2 against warpsph', '']
+    if quick:
+        L += ['**Quick mode (shortened t_end): a check of the harness, not a benchmark.**', '']
+    dates = sorted(r['start'] for r in recs if not r.get('warm'))
+    L += ['Written by `benchmarks/peers.py` from `%s` (%d runs, %s to %s). Commands:' % (
+        os.path.relpath(os.path.join(work, 'runs.jsonl'), ROOT), len(dates),
+        dates[0] if dates else '-', dates[-1] if dates else '-'), '']
+    L += ['    ' + c for c in commands] + ['']
+    ws, ps = m['warpsph_side'], m['pysph_side']
+    L += ['Machine: %s, %d cores, Linux %s, %s. warpsph side: Python %s, warp-lang %s, '
+          'NumPy %s. PySPH side: Python %s, PySPH %s, Cython %s, compyle %s, cyarray %s, '
+          'NumPy %s.' % (m['cpu'], m['cores'], m['kernel'], m['gcc'], ws.get('python'),
+                         ws.get('warp-lang'), ws.get('numpy'), ps.get('python'),
+                         ps.get('pysph'), ps.get('Cython'), ps.get('compyle'),
+                         ps.get('cyarray'), ps.get('numpy')), '']
+    L += ['Times: process CPU time (user + sys of all threads, getrusage of the child) and '
+          'wall time of the whole process (set-up and output included, compilation excluded '
+          'by a warm-up run), min over the repeats [every repeat]; the jobs of a case ran '
+          'alternately. "loop": the code\'s own time loop (PySPH "Run took", warpsph '
+          'stepping_time_s). Ratios: PySPH / warpsph of the minima (above 1: warpsph is '
+          'faster). "foreign cores": CPU used by other processes during the run, in cores '
+          '(the machine has %d). Errors: `benchmarks/peer_metrics.py`, the same code for '
+          'both, from the 1-thread repeat 0.' % m['cores'], '']
+    # summary
+    L += ['## Summary', '',
+          '| case | threads | PySPH CPU s | warpsph CPU s | CPU ratio | PySPH wall s | '
+          'warpsph wall s | wall ratio | foreign cores (P / w) |', '|---|---|---|---|---|---|---|---|---|']
+    for case in ORDER:
+        if not any(k[0] == case for k in g):
+            continue
+        labels = [lab for lab, _ in CASES[case][2]]
+        p_lab = labels[0]
+        w_lab = labels[1]
+        for thr in sorted({k[2] for k in g if k[0] == case}):
+            P_, W_ = g.get((case, p_lab, thr), []), g.get((case, w_lab, thr), [])
+            pc, _ = _tim(P_, 'cpu')
+            wc, _ = _tim(W_, 'cpu')
+            pw, _ = _tim(P_, 'wall')
+            ww, _ = _tim(W_, 'wall')
+            ratio = lambda a, b: fmt(a / b, 2) if a and b else '-'
+            fc = lambda rs: fmt(max(r['foreign_cores'] for r in rs), 2) if rs else '-'
+            L.append('| %s (%s) | %d | %s | %s | %s | %s | %s | %s | %s / %s |' % (
+                case, w_lab, thr, fmt(pc), fmt(wc), ratio(pc, wc), fmt(pw), fmt(ww),
+                ratio(pw, ww), fc(P_), fc(W_)))
+    L.append('')
+    for case in ORDER:
+        if not any(k[0] == case for k in g):
+            continue
+        metric, desc, jobs = CASES[case]
+        labels = [lab for lab, _ in jobs if any(k[0] == case and k[1] == lab for k in g)]
+        thrs = sorted({k[2] for k in g if k[0] == case})
+        L += ['## %s: %s' % (case, desc), '']
+        L += ['| | ' + ' | '.join(labels) + ' |', '|---|' + '---|' * len(labels)]
+        first = {lab: next((r for t in thrs for r in g.get((case, lab, t), [])
+                            if r['rc'] == 0), None) for lab in labels}
+        row = lambda name, f: L.append('| %s | ' % name + ' | '.join(f(lab) for lab in labels)
+                                       + ' |')
+        jobd = dict(jobs)
+        row('set-up', lambda lab: '`%s`' % (jobd[lab].get('args') or jobd[lab].get('sets')
+                                             or '(example defaults)') +
+            ('' if jobd[lab]['code'] == 'pysph' else ' %s' % jobd[lab]['precision']))
+        row('particles', lambda lab: fmt((first[lab] or {}).get('n_particles')) if
+            jobd[lab]['code'] == 'warpsph' else _pysph_n(first[lab]))
+        row('steps', lambda lab: fmt(_steps(first[lab])))
+        p_lab = labels[0] if jobd[labels[0]]['code'] == 'pysph' else None
+        for thr in thrs:
+            for key, name in (('cpu', 'CPU s'), ('wall', 'wall s')):
+                row('%s, %d thread%s' % (name, thr, 's' if thr > 1 else ''),
+                    lambda lab: _tim(g.get((case, lab, thr), []), key)[1])
+                if p_lab:
+                    pv, _ = _tim(g.get((case, p_lab, thr), []), key)
+                    row('%s ratio PySPH / this, %d thr.' % (name.split()[0], thr),
+                        lambda lab: fmt(pv / _tim(g.get((case, lab, thr), []), key)[0], 2)
+                        if pv and _tim(g.get((case, lab, thr), []), key)[0] else '-')
+            row('loop s, %d thr.' % thr, lambda lab: fmt(_tim(g.get((case, lab, thr), []),
+                                                              'loop_s')[0]))
+            row('foreign cores, %d thr.' % thr, lambda lab: ', '.join(
+                fmt(r['foreign_cores'], 2) for r in g.get((case, lab, thr), [])) or '-')
+            row('loadavg before, %d thr.' % thr, lambda lab: ', '.join(
+                fmt(r['loadavg_before'], 2) for r in g.get((case, lab, thr), [])) or '-')
+            row('busy threads (CPU s), %d thr.' % thr, lambda lab: _busy(
+                g.get((case, lab, thr), [])))
+        for key, name in ERROR_ROWS[metric]:
+            row(name, lambda lab: fmt(((first[lab] or {}).get('errors') or {}).get(key)))
+        bad = {lab: (first[lab] or {}).get('errors', {}).get('metric_error') for lab in labels}
+        if any(bad.values()):
+            row('metric error', lambda lab: str(bad[lab] or ''))
+        failed = [r for t in thrs for lab in labels for r in g.get((case, lab, t), [])
+                  if r['rc'] != 0]
+        L.append('')
+        for r in failed:
+            L.append('Failed: %s, %d threads, repeat %d, exit %d (`%s.log`).' % (
+                r['label'], r['threads'], r['rep'], r['rc'], r['outdir']))
+        if failed:
+            L.append('')
+    with open(out, 'w') as f:
+        f.write('\n'.join(L) + '\n')
+
+
+def _pysph_n(rec):
+    if not rec:
+        return '-'
+    try:
+        import numpy as np
+        d = np.load(os.path.join(ROOT, rec['outdir'], 'plain_initial.npz'))
+        n = {k[:-2]: len(d[k]) for k in d.files if k.endswith('_x')}
+        return ', '.join('%s %d' % kv for kv in n.items())
+    except OSError:
+        return '-'
+
+
+def _steps(rec):
+    if not rec:
+        return None
+    if rec.get('steps') is not None:
+        return rec['steps']
+    return (rec.get('errors') or {}).get('steps')
+
+
+def _busy(rs):
+    if not rs:
+        return '-'
+    r = rs[0]
+    return '%d of %d: %s' % (len(r['busy_threads']), r['n_threads_seen'], ', '.join(
+        '%s %s' % (n, fmt(c)) for n, c in r['busy_threads']))
+
+
+def cmd_report(o):
+    work = o.work or os.path.join(ROOT, 'runs', 'peers')
+    if not os.path.exists(os.path.join(work, 'runs.jsonl')):
+        fail('no %s: run "peers.py run" first' % os.path.join(work, 'runs.jsonl'))
+    write_report(work, o.out or os.path.join(HERE, 'PEERS.md'), pysph_python_of(o.pysph_venv))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog='peers.py', description=__doc__.split('\n\n')[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog='cases: ' + ', '.join(
+                                     '%s (%s)' % (c, CASES[c][1]) for c in ORDER))
+    sub = ap.add_subparsers(dest='command', required=True)
+    s = sub.add_parser('setup', help='create the PySPH 1.0b2 venv')
+    s.add_argument('--pysph-venv', default=DEFAULT_VENV)
+    s.add_argument('--python', default=None, help='the python3 that creates the venv')
+    r = sub.add_parser('run', help='run the cases, write the report')
+    r.add_argument('--cases', default='all', help='comma-separated, or all: ' + ', '.join(ORDER))
+    r.add_argument('--threads', default='1,2', help='thread counts, e.g. 1,2')
+    r.add_argument('--repeat', type=int, default=2, help='timed runs of every job')
+    r.add_argument('--quick', action='store_true', help='short t_end: checks the harness')
+    r.add_argument('--no-warm', action='store_true', help='skip the untimed warm-up runs')
+    r.add_argument('--work', default=None, help='outputs and runs.jsonl')
+    r.add_argument('--out', default=None, help='the report (markdown)')
+    r.add_argument('--pysph-venv', default=DEFAULT_VENV)
+    p = sub.add_parser('report', help='rewrite the report from WORK/runs.jsonl')
+    p.add_argument('--work', default=None)
+    p.add_argument('--out', default=None)
+    p.add_argument('--pysph-venv', default=DEFAULT_VENV)
+    o = ap.parse_args(argv)
+    {'setup': cmd_setup, 'run': cmd_run, 'report': cmd_report}[o.command](o)
+
+
+if __name__ == '__main__':
+    main()
