@@ -13,9 +13,11 @@ into warpsph's, so that ``pip install -e ".[test]"`` stays as it is. ``setup`` r
     DIR/bin/pip install wheel setuptools numpy Cython mako cyarray compyle pytools
     DIR/bin/pip install --no-build-isolation pysph==1.0b2
 
-(on these machines PySPH's build needs ``wheel`` in the venv: without it the metadata step
-fails with "invalid command 'bdist_wheel'"). PySPH compiles each example's equations with
-Cython and the system C compiler on first use (cached under ~/.pysph).
+(on these machines the --no-build-isolation build needs ``wheel`` in the venv: without it the
+metadata step fails with "invalid command 'bdist_wheel'"). A plain ``pip install
+pysph==1.0b2`` (build isolation) also built in a fresh venv (4.5 min), so the extra
+``pip install -e ".[peers]"`` works too: then pass ``--pysph-venv .venv``. PySPH compiles each
+example's equations with Cython and the system C compiler on first use (cached in ~/.pysph).
 
 Timing. Every job is a subprocess: process CPU time is the getrusage(RUSAGE_CHILDREN)
 delta (user + sys, all threads), wall time is time.monotonic around it. The jobs of a case
@@ -110,6 +112,42 @@ CASES = {
     ]),
 }
 ORDER = list(CASES)
+_SOD = ('PySPH: `sod_shocktube.py` unchanged: ADKE scheme, Gaussian kernel, fixed dt 1e-4, '
+        'equal masses on [-0.5, 0.5] with mirror walls (ghosts dropped). warpsph: '
+        '`shock-tube`, cubic spline, adaptive h (eta 1.2), Monaghan viscosity (1, 2), adaptive '
+        'dt, equal masses; the tube is extended by buffers of the end states instead of walls, '
+        'so a run holds more particles than the measured [-0.5, 0.5]: n_left = PySPH\'s nl '
+        'gives the same spacing, the smaller n_left about the same total. Errors over '
+        '[-0.5, 0.5] only, against the exact Riemann solution.')
+NOTES = {
+    'sod720': _SOD, 'sod2880': _SOD,
+    'sedov': 'PySPH: `sedov.py` unchanged: the bundled ndspmhd initial conditions (104^2 '
+             'lattice), MPM scheme (Gaussian kernel, adaptive h, hfact 1.2, viscosity switches), '
+             'fixed dt 1e-4. warpsph: `sedov dim=2 n=104`: 104^2 lattice in the unit box, energy '
+             '1 deposited with kernel weights, cubic spline, adaptive h and dt (cfl 0.15). The '
+             'similarity solution of each run uses that run\'s own initial energy.',
+    'noh': 'PySPH: `noh.py` unchanged (its plots skipped): CRKSPH scheme, 100^2 particles on the '
+           'square [-1, 1]^2 (dx 0.02), fixed dt 1e-3 to t 0.6 (r_s 0.2). warpsph: `noh dim=2 '
+           'n=100`: the ball r < 0.5 of a lattice of dx 0.01 to t 0.3 (r_s 0.1), viscosity on '
+           'reconstructed velocities. Both r_s = 10 dx; gamma 5/3, inflow speed 1.',
+    'db2d': 'PySPH: `dam_break_2d.py` with its bug fixed (the example sets m and h from its '
+            'module dx = 0.03 whatever --dx says: 2.25 times the mass at dx 0.02; here m = dx^2 '
+            'rho0, h = 1.3 dx): WCSPH scheme (Tait, Wendland quintic, h updated with density, '
+            'alpha 0.1, PEC integrator, adaptive dt), 4 layers of wall particles, tank 4 m long, '
+            'a column of 51 x 101 particles (1.02 x 2.02 m of water). warpsph: the defaults of '
+            '`warpsph run dam-break` (float32; float64 beside it): a column of 50 x 100 (1 x 2 '
+            'm), Wendland C2 h = 1.5 dx, delta-SPH, Adami walls, tank 4 x 3 m. Front: Z = (x_max '
+            '+ dx/2 - wall face) / a, a = 1 m; Martin & Moyce: relative error of Z at their '
+            'points in 1 <= T <= 3, as run and after one fitted shift of T.',
+    'db3d': 'Different problems at the same dx. PySPH: `dam_break_3d.py` unchanged is the '
+            'SPHERIC test 2 (Kleefsman et al. 2005): tank 3.22 x 1 x 1 m, a column 1.228 m long, '
+            '1 m wide, 0.55 m high (n^2 = 0.45), a box obstacle at x = 2.5 m, WCSPH (Wendland '
+            'quintic, h = 1.3 dx, alpha 0.25, EPEC, adaptive dt), lattice walls; at dx 0.1 the '
+            'column is only 5 particles high. warpsph: `dam-break dim=3 dx=0.1`: the 2-D problem '
+            'extruded, a column 1 x 2 m across the 1 m wide tank 4 x 3 m, Adami walls (float32). '
+            'Martin & Moyce (n^2 = 2) apply to warpsph only; the Kleefsman pressure data are not '
+            'used here. Compare the cost per particle-step rather than the run times.',
+}
 
 
 # ------------------------------------------------------------------------------ running --
@@ -491,9 +529,11 @@ def write_report(work, out, py):
         row('set-up', lambda lab: '`%s`' % (jobd[lab].get('args') or jobd[lab].get('sets')
                                              or '(example defaults)') +
             ('' if jobd[lab]['code'] == 'pysph' else ' %s' % jobd[lab]['precision']))
-        row('particles', lambda lab: fmt((first[lab] or {}).get('n_particles')) if
-            jobd[lab]['code'] == 'warpsph' else _pysph_n(first[lab]))
+        row('particles', lambda lab: _particles(first[lab]))
         row('steps', lambda lab: fmt(_steps(first[lab])))
+        for thr in thrs:
+            row('CPU us per particle-step, %d thr.' % thr, lambda lab: _per_ps(
+                first[lab], _tim(g.get((case, lab, thr), []), 'cpu')[0]))
         p_lab = labels[0] if jobd[labels[0]]['code'] == 'pysph' else None
         for thr in thrs:
             for key, name in (('cpu', 'CPU s'), ('wall', 'wall s')):
@@ -517,6 +557,7 @@ def write_report(work, out, py):
         bad = {lab: (first[lab] or {}).get('errors', {}).get('metric_error') for lab in labels}
         if any(bad.values()):
             row('metric error', lambda lab: str(bad[lab] or ''))
+        L += ['', NOTES[case]]
         failed = [r for t in thrs for lab in labels for r in g.get((case, lab, t), [])
                   if r['rc'] != 0]
         L.append('')
@@ -529,16 +570,37 @@ def write_report(work, out, py):
         f.write('\n'.join(L) + '\n')
 
 
-def _pysph_n(rec):
+def _particles(rec):
+    """'fluid N, wall M' of a run's initial state (PySPH: its arrays)."""
     if not rec:
         return '-'
+    run = os.path.join(ROOT, rec['outdir'])
     try:
-        import numpy as np
-        d = np.load(os.path.join(ROOT, rec['outdir'], 'plain_initial.npz'))
-        n = {k[:-2]: len(d[k]) for k in d.files if k.endswith('_x')}
-        return ', '.join('%s %d' % kv for kv in n.items())
-    except OSError:
-        return '-'
+        if rec['code'] == 'pysph':
+            import numpy as np
+            d = np.load(os.path.join(run, 'plain_initial.npz'))
+            return ', '.join('%s %d' % (k[:-2], len(d[k])) for k in d.files if k.endswith('_x'))
+        import glob
+        import h5py
+        first = sorted(glob.glob(os.path.join(run, 'snapshots', 'snapshot_*.h5')))[0]
+        with h5py.File(first, 'r') as f:
+            n = [int(x) for x in f['Header'].attrs['NumPart_Total']]
+        return ', '.join('%s %d' % (name, k) for name, k in zip(('fluid', 'wall'), n) if k)
+    except (OSError, IndexError, KeyError):
+        return fmt(rec.get('n_particles'))
+
+
+def _n_total(rec):
+    text = _particles(rec)
+    try:
+        return sum(int(part.split()[-1]) for part in text.split(','))
+    except ValueError:
+        return None
+
+
+def _per_ps(rec, cpu):
+    n, steps = _n_total(rec), _steps(rec)
+    return fmt(1e6 * cpu / (n * steps)) if cpu and n and steps else '-'
 
 
 def _steps(rec):
