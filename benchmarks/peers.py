@@ -105,6 +105,11 @@ CASES = {
         ('warpsph f32', dict(W('dam-break', '', 'float32', 0.1), a=1.0, H=2.0, dx=0.02)),
         ('warpsph f64', dict(W('dam-break', '', 'float64', 0.1), a=1.0, H=2.0, dx=0.02)),
     ]),
+    'blas': ('sedov', 'warpsph without the thread variables (Sedov 2-D as above)', [
+        ('warpsph', W('sedov', 'dim=2 n=104 t_end=0.1 gamma=' + F53, 'float64', 0.01)),
+        ('warpsph, no thread env', dict(W('sedov', 'dim=2 n=104 t_end=0.1 gamma=' + F53,
+                                          'float64', 0.01), bare_env=True)),
+    ]),
     'db3d': ('db3d', 'dam break 3-D, dx 0.1, t 0.68 s (different geometries, see below)', [
         ('PySPH', dict(P('db3d', '--dx 0.1 --tf 0.68', 0.1), a=1.228, H=0.55, dx=0.1)),
         ('warpsph', dict(W('dam-break', 'dim=3 dx=0.1', 'float32', 0.1), a=1.0, H=2.0,
@@ -147,6 +152,10 @@ NOTES = {
             'extruded, a column 1 x 2 m across the 1 m wide tank 4 x 3 m, Adami walls (float32). '
             'Martin & Moyce (n^2 = 2) apply to warpsph only; the Kleefsman pressure data are not '
             'used here. Compare the cost per particle-step rather than the run times.',
+    'blas': 'A diagnostic, not a comparison: the same warpsph job with OMP_NUM_THREADS, '
+            'OPENBLAS_NUM_THREADS and MKL_NUM_THREADS set to the thread count (as every other '
+            'job here) and with them unset. Busy threads: threads of the process above 10 % '
+            'of its wall time, from /proc/PID/task/*/stat.',
 }
 
 
@@ -191,7 +200,10 @@ class ThreadSampler(threading.Thread):
 def job_command(job, outdir, threads, quick, warm, pysph_python):
     env = dict(os.environ)
     for k in ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'):
-        env[k] = str(threads)
+        if job.get('bare_env'):  # the diagnostic job: as a user's shell would run it
+            env.pop(k, None)
+        else:
+            env[k] = str(threads)
     if job['code'] == 'pysph':
         args = job['args'].split()
         if quick:
@@ -239,8 +251,8 @@ def run_job(job, outdir, threads, quick=False, warm=False, pysph_python='python3
     user, sys_ = ru1.ru_utime - ru0.ru_utime, ru1.ru_stime - ru0.ru_stime
     threads_cpu = sorted(sampler.threads.values(), key=lambda x: -x[1])
     rec = dict(code=job['code'], threads=threads, warm=warm, quick=quick, rc=rc,
-               cmd=' '.join(cmd), env={k: env[k] for k in ('OMP_NUM_THREADS',
-                                                           'OPENBLAS_NUM_THREADS')},
+               cmd=' '.join(cmd), env={k: env.get(k) for k in ('OMP_NUM_THREADS',
+                                                               'OPENBLAS_NUM_THREADS')},
                outdir=os.path.relpath(outdir, ROOT), cpu=user + sys_, user=user, sys=sys_,
                wall=wall, foreign_cores=(busy1 - busy0 - user - sys_) / wall,
                loadavg_before=load0[0], loadavg_after=os.getloadavg()[0],
@@ -499,6 +511,8 @@ def write_report(work, out, py):
         if not any(k[0] == case for k in g):
             continue
         labels = [lab for lab, _ in CASES[case][2]]
+        if CASES[case][2][0][1]['code'] != 'pysph':
+            continue
         p_lab = labels[0]
         w_lab = labels[1]
         for thr in sorted({k[2] for k in g if k[0] == case}):
@@ -531,6 +545,10 @@ def write_report(work, out, py):
             ('' if jobd[lab]['code'] == 'pysph' else ' %s' % jobd[lab]['precision']))
         row('particles', lambda lab: _particles(first[lab]))
         row('steps', lambda lab: fmt(_steps(first[lab])))
+        if case == 'blas':
+            row('OMP / OPENBLAS_NUM_THREADS', lambda lab: '%s / %s' % (
+                (first[lab] or {}).get('env', {}).get('OMP_NUM_THREADS'),
+                (first[lab] or {}).get('env', {}).get('OPENBLAS_NUM_THREADS')))
         for thr in thrs:
             row('CPU us per particle-step, %d thr.' % thr, lambda lab: _per_ps(
                 first[lab], _tim(g.get((case, lab, thr), []), 'cpu')[0]))
