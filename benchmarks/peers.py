@@ -488,6 +488,21 @@ def write_report(work, out, py):
         os.path.relpath(os.path.join(work, 'runs.jsonl'), ROOT), len(dates),
         dates[0] if dates else '-', dates[-1] if dates else '-'), '']
     L += ['    ' + c for c in commands] + ['']
+    ran = [c for c in ORDER if any(k[0] == c for k in g)]
+    reps = {c: max(len(v) for k, v in g.items() if k[0] == c) for c in ran}
+    timed = [r for r in recs if not r.get('warm')]
+    L += ['Cases run: %s. Not run: %s.' % (
+        ', '.join('%s (%d repeat%s, threads %s)' % (
+            c, reps[c], 's' if reps[c] > 1 else '', ','.join(str(t) for t in sorted(
+                {k[2] for k in g if k[0] == c}))) for c in ran) or '-',
+        ', '.join(c for c in ORDER if c not in ran) or 'none'), '']
+    if timed:
+        fc = [r['foreign_cores'] for r in timed]
+        la = [r['loadavg_before'] for r in timed]
+        L += ['Machine load during the timed runs: foreign cores (CPU of other processes) %s '
+              'mean, %s to %s; 1-minute load average %s to %s.' % (
+                  fmt(sum(fc) / len(fc), 2), fmt(min(fc), 2), fmt(max(fc), 2),
+                  fmt(min(la), 2), fmt(max(la), 2)), '']
     ws, ps = m['warpsph_side'], m['pysph_side']
     L += ['Machine: %s, %d cores, Linux %s, %s. warpsph side: Python %s, warp-lang %s, '
           'NumPy %s. PySPH side: Python %s, PySPH %s, Cython %s, compyle %s, cyarray %s, '
