@@ -110,6 +110,11 @@ CASES = {
         ('warpsph, no thread env', dict(W('sedov', 'dim=2 n=104 t_end=0.1 gamma=' + F53,
                                           'float64', 0.01), bare_env=True)),
     ]),
+    'omp': ('db2d', 'PySPH with OMP_WAIT_POLICY=PASSIVE (dam break 2-D as above)', [
+        ('PySPH', dict(P('db2d', '--dx 0.02 --tf 0.68', 0.1), a=1.0, H=2.0, dx=0.02)),
+        ('PySPH, passive wait', dict(P('db2d', '--dx 0.02 --tf 0.68', 0.1), a=1.0, H=2.0,
+                                     dx=0.02, extra_env={'OMP_WAIT_POLICY': 'PASSIVE'})),
+    ]),
     'db3d': ('db3d', 'dam break 3-D, dx 0.1, t 0.68 s (different geometries, see below)', [
         ('PySPH', dict(P('db3d', '--dx 0.1 --tf 0.68', 0.1), a=1.228, H=0.55, dx=0.1)),
         ('warpsph', dict(W('dam-break', 'dim=3 dx=0.1', 'float32', 0.1), a=1.0, H=2.0,
@@ -156,6 +161,10 @@ NOTES = {
             'OPENBLAS_NUM_THREADS and MKL_NUM_THREADS set to the thread count (as every other '
             'job here) and with them unset. Busy threads: threads of the process above 10 % '
             'of its wall time, from /proc/PID/task/*/stat.',
+    'omp': 'A diagnostic, not a comparison: PySPH\'s OpenMP build with libgomp\'s default wait '
+           'policy (threads spin at barriers before sleeping) and with OMP_WAIT_POLICY=PASSIVE, '
+           'on the shared machine: with other processes on the cores, a thread that waits at '
+           'a barrier for a descheduled one costs CPU and wall time.',
 }
 
 
@@ -204,6 +213,7 @@ def job_command(job, outdir, threads, quick, warm, pysph_python):
             env.pop(k, None)
         else:
             env[k] = str(threads)
+    env.update(job.get('extra_env', {}))
     if job['code'] == 'pysph':
         args = job['args'].split()
         if quick:
@@ -251,8 +261,8 @@ def run_job(job, outdir, threads, quick=False, warm=False, pysph_python='python3
     user, sys_ = ru1.ru_utime - ru0.ru_utime, ru1.ru_stime - ru0.ru_stime
     threads_cpu = sorted(sampler.threads.values(), key=lambda x: -x[1])
     rec = dict(code=job['code'], threads=threads, warm=warm, quick=quick, rc=rc,
-               cmd=' '.join(cmd), env={k: env.get(k) for k in ('OMP_NUM_THREADS',
-                                                               'OPENBLAS_NUM_THREADS')},
+               cmd=' '.join(cmd), env={k: env.get(k) for k in (
+                   'OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'OMP_WAIT_POLICY')},
                outdir=os.path.relpath(outdir, ROOT), cpu=user + sys_, user=user, sys=sys_,
                wall=wall, foreign_cores=(busy1 - busy0 - user - sys_) / wall,
                loadavg_before=load0[0], loadavg_after=os.getloadavg()[0],
@@ -526,7 +536,7 @@ def write_report(work, out, py):
         if not any(k[0] == case for k in g):
             continue
         labels = [lab for lab, _ in CASES[case][2]]
-        if CASES[case][2][0][1]['code'] != 'pysph':
+        if [j['code'] for _, j in CASES[case][2][:2]] != ['pysph', 'warpsph']:
             continue
         p_lab = labels[0]
         w_lab = labels[1]
@@ -560,10 +570,10 @@ def write_report(work, out, py):
             ('' if jobd[lab]['code'] == 'pysph' else ' %s' % jobd[lab]['precision']))
         row('particles', lambda lab: _particles(first[lab]))
         row('steps', lambda lab: fmt(_steps(first[lab])))
-        if case == 'blas':
-            row('OMP / OPENBLAS_NUM_THREADS', lambda lab: '%s / %s' % (
-                (first[lab] or {}).get('env', {}).get('OMP_NUM_THREADS'),
-                (first[lab] or {}).get('env', {}).get('OPENBLAS_NUM_THREADS')))
+        if case in ('blas', 'omp'):
+            row('OMP_NUM_THREADS / OPENBLAS_NUM_THREADS / OMP_WAIT_POLICY',
+                lambda lab: ' / '.join(str((first[lab] or {}).get('env', {}).get(k)) for k in (
+                    'OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'OMP_WAIT_POLICY')))
         for thr in thrs:
             row('CPU us per particle-step, %d thr.' % thr, lambda lab: _per_ps(
                 first[lab], _tim(g.get((case, lab, thr), []), 'cpu')[0]))
