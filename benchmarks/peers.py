@@ -444,7 +444,8 @@ def fmt(v, nd=3):
 
 
 ERROR_ROWS = {
-    'sod': [('N_tube', 'particles in [-0.5, 0.5]'), ('L1_rho', 'L1 rho'), ('L1_u', 'L1 u'), ('L1_p', 'L1 p'),
+    'sod': [('N_tube', 'particles in [-0.5, 0.5]'), ('L1_rho', 'L1 rho'), ('L1_u', 'L1 u'),
+            ('L1_p', 'L1 p'),
             ('p_star_rel', 'p* rel. error'), ('u_star_rel', 'u* rel. error')],
     'sedov': [('R_rel', 'shock radius rel. error'), ('R_peak_rel', 'density peak radius rel. '
                                                                    'error'),
@@ -531,7 +532,7 @@ def write_report(work, out, py):
     # summary
     L += ['## Summary', '',
           '| case | threads | PySPH CPU s | warpsph CPU s | CPU ratio | PySPH wall s | '
-          'warpsph wall s | wall ratio | foreign cores (P / w) |', '|---|---|---|---|---|---|---|---|---|']
+          'warpsph wall s | wall ratio | foreign cores (P / w) |', '|---' * 9 + '|']
     for case in ORDER:
         if not any(k[0] == case for k in g):
             continue
