@@ -529,6 +529,14 @@ def write_report(work, out, py):
           'faster). "foreign cores": CPU used by other processes during the run, in cores '
           '(the machine has %d). Errors: `benchmarks/peer_metrics.py`, the same code for '
           'both, from the 1-thread repeat 0.' % m['cores'], '']
+    L += ['The 2 cores were shared with other work during these runs (the "foreign cores" '
+          'of every run are listed). A 2-thread job needs both cores: with about one core '
+          'busy elsewhere its threads wait for each other at every synchronisation, which '
+          'costs PySPH\'s OpenMP build (spinning threads, many parallel regions per step) '
+          'far more than its serial build (see the omp case where it ran); the minimum over '
+          'the repeats is the least disturbed run, and the 2-thread figures measure the '
+          'machine as much as the codes. The 1-thread CPU times are the robust comparison.',
+          '']
     # summary
     L += ['## Summary', '',
           '| case | threads | PySPH CPU s | warpsph CPU s | CPU ratio | PySPH wall s | '
@@ -548,7 +556,8 @@ def write_report(work, out, py):
             pw, _ = _tim(P_, 'wall')
             ww, _ = _tim(W_, 'wall')
             ratio = lambda a, b: fmt(a / b, 2) if a and b else '-'
-            fc = lambda rs: fmt(max(r['foreign_cores'] for r in rs), 2) if rs else '-'
+            fc = lambda rs: '-'.join(fmt(f(r['foreign_cores'] for r in rs), 2)
+                                     for f in (min, max)) if rs else '-'
             L.append('| %s (%s) | %d | %s | %s | %s | %s | %s | %s | %s / %s |' % (
                 case, w_lab, thr, fmt(pc), fmt(wc), ratio(pc, wc), fmt(pw), fmt(ww),
                 ratio(pw, ww), fc(P_), fc(W_)))
