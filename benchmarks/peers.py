@@ -540,7 +540,7 @@ def write_report(work, out, py):
     # summary
     L += ['## Summary', '',
           '| case | threads | PySPH CPU s | warpsph CPU s | CPU ratio | PySPH wall s | '
-          'warpsph wall s | wall ratio | foreign cores (P / w) |', '|---' * 9 + '|']
+          'warpsph wall s | wall ratio | foreign cores, min..max (P / w) |', '|---' * 9 + '|']
     for case in ORDER:
         if not any(k[0] == case for k in g):
             continue
@@ -556,7 +556,7 @@ def write_report(work, out, py):
             pw, _ = _tim(P_, 'wall')
             ww, _ = _tim(W_, 'wall')
             ratio = lambda a, b: fmt(a / b, 2) if a and b else '-'
-            fc = lambda rs: '-'.join(fmt(f(r['foreign_cores'] for r in rs), 2)
+            fc = lambda rs: '..'.join(fmt(f(r['foreign_cores'] for r in rs), 2)
                                      for f in (min, max)) if rs else '-'
             L.append('| %s (%s) | %d | %s | %s | %s | %s | %s | %s | %s / %s |' % (
                 case, w_lab, thr, fmt(pc), fmt(wc), ratio(pc, wc), fmt(pw), fmt(ww),
