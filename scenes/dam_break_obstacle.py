@@ -50,6 +50,12 @@ FILTER_T = 0.1
 
 @dataclass(frozen=True)
 class ObstacleParams(WaterNumerics):
+    # free-slip walls for the artificial viscosity: its no-slip friction, nu = alpha h c0 / 10
+    # (5e-3 m^2/s at dx = 0.055, 5000 times water's), delayed the front by 5 % of the impact
+    # time (T 1.92 -> 1.83 at dx = 0.055, 1.95 -> 1.85 at 0.04)
+    wall_viscosity: bool = param(False, "the artificial viscosity also between fluid and wall "
+                                 "particles: a no-slip friction of nu = alpha h c0 / (2 (d + 2)) "
+                                 "(off: free-slip walls)")
     tank_length: float = param(3.22, "tank length", "m", gt=0.0)
     tank_width: float = param(1.0, "tank width", "m", gt=0.0)
     tank_height: float = param(1.0, "tank wall height", "m", gt=0.0)
@@ -173,7 +179,7 @@ def setup(p: ObstacleParams) -> SceneSetup:
     reference = KleefsmanReference(H=H, g=p.g, rho0=p.rho0)
     return SceneSetup(ic, physics, p.t_end, reference, probes=probes,
                       domain=tank_domain((L, W, Ht), layers * p.dx, 3),
-                      obstacles=(solid.shrunk(p.dx),))
+                      obstacles=(solid.with_leak_depth(p.dx),))
 
 
 SCENE = Scene(

@@ -78,10 +78,17 @@ def tank_walls(size, dx: float, layers: int, dim: int) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Box:
-    """A solid box (an obstacle standing in a tank): its lower and upper corners."""
+    """A solid box (an obstacle standing in a tank): its lower and upper corners, and how deep
+    inside it a fluid particle must be to have gone through it (``leak_depth``: its particles
+    stand dx/2 inside the faces, so a spacing)."""
 
     lower: tuple[float, ...]
     upper: tuple[float, ...]
+    leak_depth: float = 0.0
+
+    def leak_zone(self) -> Box:
+        """The part of the box a fluid particle must not reach."""
+        return self.shrunk(self.leak_depth)
 
     def contains(self, x: np.ndarray) -> np.ndarray:
         """Mask of the rows of ``x`` (N, 3) strictly inside the box (its first dim axes)."""
@@ -94,6 +101,9 @@ class Box:
 
     def shrunk(self, by: float) -> Box:
         return Box(tuple(lo + by for lo in self.lower), tuple(hi - by for hi in self.upper))
+
+    def with_leak_depth(self, depth: float) -> Box:
+        return Box(self.lower, self.upper, depth)
 
 
 def box_walls(box: Box, dx: float, layers: int, dim: int,

@@ -97,9 +97,9 @@ class Guard:
                 problems.append((f"particle outside the domain {self.domain.describe()}",
                                  lambda: self.domain.outside(x)))
             for box in self.obstacles:
-                inside = box.contains(x)
+                inside = box.leak_zone().contains(x)
                 if inside.any():
-                    problems.append((f"particle inside the obstacle {box.describe()}",
+                    problems.append((f"particle through the obstacle {box.describe()}",
                                      lambda inside=inside: inside))
         for problem in problems:
             if problem is not None:

@@ -558,6 +558,9 @@ def render_run(run_dir: Path, field: str = "density", every: int = 1,
         wall_mesh = pv.PolyData(np.array(first.points[walls & ~hidden(first.points)]))
         plotter.add_mesh(wall_mesh, color="grey", point_size=size, render_points_as_spheres=True,
                          opacity=1.0 if dim < 3 else 0.15)
+    for box in config.get("obstacles", []):  # solid bodies drawn as what they are: solids
+        bounds = [c for k in range(3) for c in (box["lower"][k], box["upper"][k])]
+        plotter.add_mesh(pv.Box(bounds=bounds), color="dimgrey", ambient=0.3, diffuse=0.7)
     faint = ", walls faint" if walls.any() else ""
     caption = {"face-on": f"{dim}-D, every particle",
                "cut": "3-D, the octant facing you cut away at the centre; "

@@ -375,6 +375,9 @@ def write_config(out_dir: Path, scene: Scene, params, setup: SceneSetup, options
         "t_end": setup.t_end,
         "dimension": setup.physics.dim,
         "units": to_jsonable(scene.units),
+        "obstacles": [{"lower": list(box.lower) + [0.0] * (3 - len(box.lower)),
+                       "upper": list(box.upper) + [0.0] * (3 - len(box.upper))}
+                      for box in setup.obstacles],
         "scheme": scheme_lines,
         "versions": {"warpsph": __version__, "warp": wp.config.version, "numpy": np.__version__,
                      "python": sys.version.split()[0]},

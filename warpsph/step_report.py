@@ -93,7 +93,7 @@ class StepReport:
         self.point_positions = wp.array([q.point for q in self.points] or [(0.0, 0.0, 0.0)],
                                         dtype=model.vector, device=dev)
         self.point_values = wp.zeros(MAX_PROBES, dtype=wp.float64, device=dev)
-        corners = [c for box in obstacles for c in _corners(box)]
+        corners = [c for box in obstacles for c in _corners(box.leak_zone())]
         self.n_obstacles = len(obstacles)
         self.obstacles = wp.array(corners or [(0.0, 0.0, 0.0)] * 2, dtype=wp.vec3d, device=dev)
         self.start = identity()

@@ -116,9 +116,12 @@ def wall_kernel(kind: SmoothingKind, dim: int, T, iterator: str):
 
 
 @functools.cache
-def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: str):
+def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: str,
+                 wall_viscosity: bool = False):
     """The fluid's one neighbour pass: D rho/Dt (continuity, delta-SPH) and dv/dt (symmetric
-    pressure, Monaghan viscosity) read the same predicted state, so one loop serves both."""
+    pressure, Monaghan viscosity) read the same predicted state, so one loop serves both. The
+    viscosity acts between fluid particles only, unless ``wall_viscosity`` (then the walls,
+    at rest, add the friction of a no-slip wall with the artificial viscosity's nu)."""
     V = vector_type(T)
     sm = smoothing(kind, dim, T)
     dshape, norm = sm.df, sm.norm
@@ -159,7 +162,7 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
                                                      params.rho0, params.tait_b, params.gravity)
             vr = wp.dot(v_ij, dx)
             visc = zero
-            if vr < zero:
+            if vr < zero and (wp.static(wall_viscosity) or p.kind[j] == 0):
                 mu = shared.monaghan_mu(vr, r, params.h, params.epsilon)
                 visc = shared.monaghan_viscosity(mu, me.c, p.sound_speed[j], me.rho, rho_j,
                                                  params.alpha, zero)

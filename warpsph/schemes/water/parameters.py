@@ -23,6 +23,9 @@ class WaterNumerics:
                                      + ", ".join(k.value for k in SmoothingKind))
     eta: float = param(1.5, "fixed h = eta (m/rho0)^(1/d) = eta dx", gt=0.5, le=3.0)
     alpha: float = param(0.02, "Monaghan viscosity alpha (no beta)", ge=0.0, le=1.0)
+    wall_viscosity: bool = param(True, "the artificial viscosity also between fluid and wall "
+                                 "particles: a no-slip friction of nu = alpha h c0 / (2 (d + 2)) "
+                                 "(off: free-slip walls)")
     delta: float = param(0.1, "delta-SPH density diffusion coefficient", ge=0.0, le=1.0)
     c0_factor: float = param(10.0, "c0 = c0_factor sqrt(2 g H), H the water height", gt=1.0)
     cfl: float = param(0.25, "Courant factor on h / (c0 + max |v|) (stable below ~0.4)", gt=0.0,

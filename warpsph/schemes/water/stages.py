@@ -76,7 +76,7 @@ class FluidPass(_NeighbourStage):
     def __init__(self, model: Model, physics: WaterPhysics, neighbours: FindNeighbours):
         super().__init__(model, physics, neighbours, fluid_kernel(
             physics.smoothing, model.dim, model.scalar, physics.delta > 0,
-            neighbours.search.mode))
+            neighbours.search.mode, physics.wall_viscosity))
 
     def describe(self) -> str:
         ph = self.physics
@@ -84,8 +84,10 @@ class FluidPass(_NeighbourStage):
                      "Colagrossi 2009, hydrostatic correction of Fourtakas et al. 2019)"
                      if ph.delta > 0 else "")
         g = tuple(float(c) for c in ph.gravity)
+        walls = "with the walls too (no-slip)" if ph.wall_viscosity else "between fluid particles"
         return (f"continuity equation D rho/Dt{diffusion}; symmetric pressure force, Monaghan "
-                f"viscosity alpha = {ph.alpha:g} (no beta), gravity g = {g}; one loop, fixed h")
+                f"viscosity alpha = {ph.alpha:g} (no beta) {walls}, gravity g = {g}; one loop, "
+                "fixed h")
 
     def __call__(self, p) -> None:
         self.model.launch(self.kernel, self.model.n_moving, [self.search.struct, p, self.params])
