@@ -43,6 +43,8 @@ def water_struct(T):
         h: T  # the fixed smoothing length
         alpha: T  # Monaghan viscosity
         epsilon: T  # softening of mu_ij, 0.01
+        soft2: T  # 0.01 h^2, the softening of the delta-SPH term
+        rho0_over_b: T  # rho0 / B
 
     return WaterParams
 
@@ -150,16 +152,18 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
                    acc: FluidSums) -> FluidSums:
         if r2 > zero:
             r = wp.sqrt(r2)
+            inv_r = T(1.0) / r
             rho_j = p.rho_pred[j]
             m_j = p.m[j]
             dw = me.dw_norm * dshape(r * me.inv_h)
-            grad = dx * (dw / r)
+            grad = dx * (dw * inv_r)
             v_ij = me.v - p.v_pred[j]
             acc.rate += water.continuity(m_j, v_ij, grad)
             if wp.static(diffusion):
                 if p.kind[j] == 0:
-                    acc.diffusion += water.delta_sph(me.rho, rho_j, m_j, dx, r, grad, params.h,
-                                                     params.rho0, params.tait_b, params.gravity)
+                    acc.diffusion += water.delta_sph(me.rho, rho_j, m_j, dx, r2, grad,
+                                                     params.soft2, params.rho0,
+                                                     params.rho0_over_b, params.gravity)
             vr = wp.dot(v_ij, dx)
             visc = zero
             if vr < zero and (wp.static(wall_viscosity) or p.kind[j] == 0):
@@ -167,7 +171,7 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
                 visc = shared.monaghan_viscosity(mu, me.c, p.sound_speed[j], me.rho, rho_j,
                                                  params.alpha, zero)
             s = water.symmetric_pressure(me.a, p.pressure_term[j], dw) + visc * dw
-            acc.accel = acc.accel - dx * (m_j * s / r)
+            acc.accel = acc.accel - dx * (m_j * s * inv_r)
         return acc
 
     loop = neighbour_loop(fluid_pair, Particles, Params, FluidSelf, FluidSums, T, iterator)

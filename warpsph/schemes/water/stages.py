@@ -16,6 +16,7 @@ def water_params(model: Model, physics: WaterPhysics):
     p.gravity = model.vector(*physics.gravity)
     p.delta, p.h = T(physics.delta), T(physics.h)
     p.alpha, p.epsilon = T(physics.alpha), T(0.01)
+    p.soft2, p.rho0_over_b = T(0.01 * physics.h**2), T(physics.rho0 / physics.tait_b)
     return p
 
 

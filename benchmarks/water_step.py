@@ -1,0 +1,100 @@
+"""The main job's step (the 2-D dam break at its defaults, 6518 particles) taken apart: time per
+step of each stage, of the step report and of the host, with the Verlet list and with the
+grid, on 1 and 2 threads; and the memory per particle of each mode.
+
+    python benchmarks/water_step.py [--t-end 0.1] [--repeat 3] [--set dx=0.02 ...]
+
+Each measurement runs the scene to ``--t-end`` through ``Simulation.run`` (compilation is
+outside its stepping time) with every stage, the leapfrog, the sort and the report timed; the
+rest of a step's wall time is the host's. The best of ``--repeat`` runs, taken alternately over
+the modes and thread counts. Prints Markdown (benchmarks/RESULTS.md has it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import tempfile
+import time
+from pathlib import Path
+
+import warp as wp
+
+from warpsph.config import RunOptions, apply_overrides
+from warpsph.io.outdir import prepare_output_dir
+from warpsph.runner import Simulation
+from warpsph.scene import load_scene
+
+
+class Timed:
+    """A stage (or any callable) that adds the duration of each call to ``spent[name]``."""
+
+    def __init__(self, inner, name: str, spent: collections.Counter):
+        self.inner, self.name, self.spent = inner, name, spent
+
+    def __getattr__(self, attr):
+        return getattr(self.inner, attr)
+
+    def __call__(self, *args):
+        t0 = time.perf_counter()
+        out = self.inner(*args)
+        self.spent[self.name] += time.perf_counter() - t0
+        return out
+
+
+def run(sets: list[str], threads: int) -> dict:
+    scene = load_scene("dam-break")
+    params = apply_overrides(scene.defaults(), sets)
+    setup = scene.build(params)
+    options = RunOptions(quiet=True, outputs=1, threads=threads)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = prepare_output_dir(Path(tmp) / "run", False)
+        sim = Simulation(scene, params, setup, options, out)
+        spent = collections.Counter()
+        sim.scheme.stages = tuple(Timed(s, s.name, spent) for s in sim.scheme.stages)
+        sim.report.reduce = Timed(sim.report.reduce, "report (device)", spent)
+        sim.report.read = Timed(sim.report.read, "report (read)", spent)
+        sim.order.sort = Timed(sim.order.sort, "sort", spent)
+        for name in ("drift", "predict", "kick"):
+            setattr(sim.scheme.leapfrog, name, Timed(getattr(sim.scheme.leapfrog, name),
+                                                     "leapfrog", spent))
+        result = sim.run()
+        report = result.report
+        per_step = {k: 1e3 * v / report["steps"] for k, v in spent.items()}
+        total = 1e3 * report["seconds_per_step"]
+        inside = sum(per_step.values())
+        return {"steps": report["steps"], "total_ms": total, "stages": per_step,
+                "host_ms": total - inside, "bytes": sim.scheme.bytes_per_particle(),
+                "list_bytes": 4 * sim.scheme.neighbours.struct.capacity / sim.model.n,
+                "n": sim.model.n}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--t-end", type=float, default=0.1, help="simulated time of each run")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--set", dest="sets", action="append", default=[])
+    args = parser.parse_args()
+    wp.config.log_level = wp.LOG_WARNING
+    wp.init()
+    modes = {"list": ["neighbours=list"], "grid": ["neighbours=grid"]}
+    best = {}
+    for _ in range(args.repeat):
+        for mode, sets in modes.items():
+            for threads in (1, 2):
+                r = run([*args.sets, *sets, f"t_end={args.t_end}"], threads)
+                key = (mode, threads)
+                if key not in best or r["total_ms"] < best[key]["total_ms"]:
+                    best[key] = r
+    names = sorted({k for r in best.values() for k in r["stages"]})
+    print("| mode | threads | steps | ms per step | " + " | ".join(names) +
+          " | host ms | bytes/particle (fields + list) |")
+    print("|---|---|---|---|" + "---|" * len(names) + "---|---|")
+    for (mode, threads), r in best.items():
+        cells = [f"{r['stages'].get(k, 0.0):.3f}" for k in names]
+        print(f"| {mode} | {threads} | {r['steps']} | {r['total_ms']:.2f} | " + " | ".join(cells)
+              + f" | {r['host_ms']:.2f} | {r['bytes']} + {r['list_bytes']:.0f} |")
+
+
+if __name__ == "__main__":
+    main()
