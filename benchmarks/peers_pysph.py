@@ -2,10 +2,11 @@
 imported by warpsph.
 
     PYSPH_PYTHON peers_pysph.py case NAME [PySPH application options]
-    PYSPH_PYTHON peers_pysph.py plain RUN_DIR
+    PYSPH_PYTHON peers_pysph.py plain [--series] RUN_DIR
 
-``case`` runs one of PySPH's bundled examples (NAME: sod, sedov, noh, db2d, db3d) with its
-own scheme and parameters; the wrappers only
+``case`` runs one of PySPH's bundled examples (NAME: sod, sedov, noh, db2d, db3d, obstacle)
+with its own scheme and parameters (obstacle: ``dam_break_3d`` as it is, like db3d but without
+the front recorder); the wrappers only
   * fix ``dam_break_2d``: the example sets m and h from its module-level dx = 0.03 whatever
     ``--dx`` says (here both follow ``--dx``);
   * record, for the dam breaks, x_max of the fluid particle centres after every step
@@ -13,7 +14,9 @@ own scheme and parameters; the wrappers only
   * skip the examples' matplotlib post-processing.
 ``plain`` writes the first and last PySPH output of RUN_DIR to RUN_DIR/plain_initial.npz and
 plain_final.npz (per array NAME: NAME_x ... NAME_h of the real particles, tag == 0, and t,
-count), so that the metrics run without PySPH. I/O only: no error is computed here.
+count), so that the metrics run without PySPH; ``--series`` also writes every output's fluid
+(x, y, z, p, h of the real particles, and t, count) to RUN_DIR/plain_series.npz (keys
+t, count and, for output k, k_x ... k_h). I/O only: no error is computed here.
 """
 import os
 import sys
@@ -103,7 +106,14 @@ def make_db3d():
     return DamBreak3D()
 
 
-CASES = dict(sod=make_sod, sedov=make_sedov, noh=make_noh, db2d=make_db2d, db3d=make_db3d)
+def make_obstacle():
+    import pysph.examples.dam_break_3d as ex
+    return ex.DamBreak3D()
+
+
+CASES = dict(sod=make_sod, sedov=make_sedov, noh=make_noh, db2d=make_db2d, db3d=make_db3d,
+             obstacle=make_obstacle)
+SERIES_PROPS = ('x', 'y', 'z', 'p', 'h')
 
 
 def _dump(fname, out):
@@ -119,21 +129,40 @@ def _dump(fname, out):
     np.savez(out, **res)
 
 
-def plain(run):
+def _series(files, out, array='fluid'):
+    from pysph.solver.utils import load
+    res, t, count = {}, [], []
+    for k, fname in enumerate(files):
+        d = load(fname)
+        t.append(float(d['solver_data']['t']))
+        count.append(int(d['solver_data']['count']))
+        pa = d['arrays'][array]
+        n = pa.get_number_of_particles()
+        keep = np.asarray(pa.tag[:n]) == 0
+        for p in SERIES_PROPS:
+            res['%d_%s' % (k, p)] = np.asarray(pa.get(p)[:n])[keep]
+    np.savez(out, t=np.array(t), count=np.array(count), **res)
+
+
+def plain(run, series=False):
     from pysph.solver.utils import get_files
     files = get_files(run)
     if not files:
         sys.exit('peers_pysph: no PySPH output in %s' % run)
     _dump(files[0], os.path.join(run, 'plain_initial.npz'))
     _dump(files[-1], os.path.join(run, 'plain_final.npz'))
+    if series:
+        _series(files, os.path.join(run, 'plain_series.npz'))
 
 
 def main():
     if len(sys.argv) < 3 or sys.argv[1] not in ('case', 'plain'):
-        sys.exit('usage: peers_pysph.py case NAME [options] | plain RUN_DIR')
+        sys.exit('usage: peers_pysph.py case NAME [options] | plain [--series] RUN_DIR')
     if sys.argv[1] == 'plain':
+        series = '--series' in sys.argv[2:]
         for run in sys.argv[2:]:
-            plain(run)
+            if run != '--series':
+                plain(run, series)
         return
     name = sys.argv[2]
     if name not in CASES:
