@@ -30,7 +30,10 @@ recorded, and the job's threads' CPU time is sampled from /proc/PID/task/*/stat 
 threads: above 10 % of the wall time).
 
 Errors. PySPH's outputs are converted to plain arrays by ``peers_pysph.py plain`` (run with
-PySPH's python); every error of both codes is then computed by ``peer_metrics.py``.
+PySPH's python); every error of both codes is then computed by ``peer_metrics.py``. The
+obstacle case (dam break onto a box) writes outputs every ~0.01 s in both codes (PySPH
+``--pfreq 15``, warpsph ``--outputs 75``) for the pressure probes; ``report`` also draws
+peers_obstacle_p1.png beside the report.
 
 Results go to WORK/runs.jsonl (one record per run; default WORK: runs/peers, runs/peers-quick
 with --quick) and the report to --out (default benchmarks/PEERS.md; WORK/PEERS.md with
@@ -120,6 +123,18 @@ CASES = {
         ('warpsph', dict(W('dam-break', 'dim=3 dx=0.1', 'float32', 0.1), a=1.0, H=2.0,
                          dx=0.1)),
     ]),
+    # outputs every ~0.01 s for the pressure probes: PySPH every 15 steps (dt ~ 6.5e-4 s at
+    # dx 0.055, ~77 outputs to 0.75 s), warpsph 75 evenly spaced
+    'obstacle': ('obstacle', 'dam break onto a box 3-D (Kleefsman et al. 2005), dx 0.055, '
+                 't 0.75 s', [
+                     ('PySPH', dict(P('obstacle', '--dx 0.055 --tf 0.75', 0.1), pfreq=15,
+                                    H=0.55, dx=0.055)),
+                     ('warpsph', dict(W('dam-break-obstacle', 'dx=0.055 t_end=0.75', 'float32',
+                                        0.1), outputs=75, H=0.55, dx=0.055)),
+                     # the same run without the outputs (timing; its own per-step probes)
+                     ('warpsph, 1 output', dict(W('dam-break-obstacle', 'dx=0.055 t_end=0.75',
+                                                  'float32', 0.1), H=0.55, dx=0.055)),
+                 ]),
 }
 ORDER = list(CASES)
 _SOD = ('PySPH: `sod_shocktube.py` unchanged: ADKE scheme, Gaussian kernel, fixed dt 1e-4, '
@@ -156,11 +171,43 @@ NOTES = {
             'column is only 5 particles high. warpsph: `dam-break dim=3 dx=0.1`: the 2-D problem '
             'extruded, a column 1 x 2 m across the 1 m wide tank 4 x 3 m, Adami walls (float32). '
             'Martin & Moyce (n^2 = 2) apply to warpsph only; the Kleefsman pressure data are not '
-            'used here. Compare the cost per particle-step rather than the run times.',
+            'used here (the obstacle case compares both codes on them). Compare the cost per particle-step rather than the run times.',
     'blas': 'A diagnostic, not a comparison: the same warpsph job with OMP_NUM_THREADS, '
             'OPENBLAS_NUM_THREADS and MKL_NUM_THREADS set to the thread count (as every other '
             'job here) and with them unset. Busy threads: threads of the process above 10 % '
             'of its wall time, from /proc/PID/task/*/stat.',
+    'obstacle': 'The same experiment (Kleefsman et al. 2005, SPHERIC test 2) at the same dx '
+                '= 0.055 m, both to t = 0.75 s (T = 3.17), outputs every ~0.01 s (dT ~0.04). '
+                'PySPH: `dam_break_3d.py` unchanged (its post-processing not run): WCSPH, Tait '
+                '(gamma 7, c0 = 10 sqrt(2 g H) = 32.9 m/s), Wendland C2 (PySPH\'s '
+                '"WendlandQuintic") with fixed h = 1.3 dx, continuity density without delta-SPH, '
+                'Monaghan viscosity alpha 0.25 also against the walls, XSPH (eps 0.5), walls '
+                'of 2 lattice layers whose density follows the continuity equation (Hughes-Graham '
+                'correction), EPEC (2 evaluations a step), adaptive dt (cfl 0.3). Its geometry '
+                'is the lattice x = -dx + k dx (walls at x <= 0, fluid on the lattice points of '
+                '0 < x <= 1.228, |y| < 0.5, 0 < z <= 0.55), tank centred on y = 0: at dx = 0.055 '
+                'the fluid spans y = -0.445..0.49 (18 points, off-centre by 0.02 m), and the box '
+                '(nominal 0.16 x 0.4 x 0.161, front at x = 2.42) is a solid block of 3 x 7 x 2 '
+                'particles with centres x = 2.42..2.53, y = -0.17..0.16, z = 0.055, 0.11. '
+                'warpsph: `dam-break-obstacle` defaults (float32): Tait, the same c0, Wendland '
+                'C2 with h = 1.5 dx, delta-SPH (0.1), Monaghan viscosity alpha 0.02 between fluid '
+                'particles only (free-slip walls), Adami walls of 3 layers with cell-centred '
+                'lattices (faces dx/2 beyond the wall particles), the box 0.165 x 0.385 x 0.165 '
+                '(the lattice rounded to whole spacings) with its front face at x = 2.42, a '
+                'single-evaluation step, adaptive dt (cfl 0.25). The same fluid lattice, 22 x 18 '
+                'x 10 particles. Probes: each code\'s own point (PySPH\'s is where its example '
+                'puts it, x = 2.42 on its front particle layer, y = 0; warpsph\'s on its box '
+                'face, y = 0.5), pressure by `peer_metrics.shepard_pressure` (Wendland C2, each '
+                'particle\'s h, fluid only, dry counts 0) from every output of both codes; '
+                '"probes.csv" rows: warpsph\'s own per-step probe (the same average, computed '
+                'in the run), a check of the metric. Impact: first T with p / (rho g H) >= 0.5 '
+                '(`crossing` of the warpsph scene); peaks in [impact - 0.3, impact + 0.7] of '
+                'each series, so a peak from outputs every dT 0.04 under-samples a spike that '
+                'the per-step probe resolves. The outputs are part of both timings; "warpsph, '
+                '1 output" is the same run writing only its first and last snapshot (warpsph '
+                'shortens a step to land on every output time and writes a snapshot and a '
+                'frame there), for the cost of the outputs: its probe rows are its per-step '
+                'probes.',
     'omp': 'A diagnostic, not a comparison: PySPH\'s OpenMP build with libgomp\'s default wait '
            'policy (threads spin at barriers before sleeping) and with OMP_WAIT_POLICY=PASSIVE, '
            'on the shared machine: with other processes on the cores, a thread that waits at '
@@ -219,7 +266,7 @@ def job_command(job, outdir, threads, quick, warm, pysph_python):
         if quick:
             args += ['--tf', str(job['quick'])]
         cmd = [pysph_python, PYSPH_HELPER, 'case', job['case']] + args + \
-            ['-q', '-d', outdir, '--pfreq', '1000000000']
+            ['-q', '-d', outdir, '--pfreq', str(job.get('pfreq', 1000000000))]
         if warm:
             cmd += ['--max-steps', '2', '--disable-output']
         if threads > 1:
@@ -233,7 +280,8 @@ def job_command(job, outdir, threads, quick, warm, pysph_python):
         cmd = [warpsph_exe(), 'run', job['scene']]
         for k, v in sets.items():
             cmd += ['--set', '%s=%s' % (k, v)]
-        cmd += ['--out', outdir, '--overwrite', '--quiet', '--outputs', '1',
+        cmd += ['--out', outdir, '--overwrite', '--quiet',
+                '--outputs', str(1 if warm else job.get('outputs', 1)),
                 '--threads', str(threads), '--precision', job['precision']]
     return cmd, env
 
@@ -292,8 +340,9 @@ def errors_of(metric, job, rec, pysph_python):
     """The run's errors through peer_metrics (PySPH: converted to plain arrays first)."""
     outdir = os.path.join(ROOT, rec['outdir'])
     if job['code'] == 'pysph':
-        p = subprocess.run([pysph_python, PYSPH_HELPER, 'plain', outdir], capture_output=True,
-                           text=True)
+        series = ['--series'] if metric == 'obstacle' else []
+        p = subprocess.run([pysph_python, PYSPH_HELPER, 'plain'] + series + [outdir],
+                           capture_output=True, text=True)
         if p.returncode:
             return dict(metric_error=(p.stderr or p.stdout).strip().splitlines()[-1:])
     sys.path.insert(0, HERE)
@@ -460,6 +509,22 @@ ERROR_ROWS = {
              ('MM_max_aligned', 'vs M&M max, aligned'),
              ('ritter_excess', 'max excess over Ritter')],
 }
+ERROR_ROWS['obstacle'] = [
+    ('probe_P1', 'P1 point (own coordinates)'), ('probe_P3', 'P3 point (own coordinates)'),
+    ('n_outputs', 'outputs used'), ('dT_outputs', 'mean output interval in T'),
+    ('T_end', 'T at the end'),
+    ('impact_T_P1', 'P1 impact T'), ('impact_T_P1_experiment', 'P1 impact T, experiment'),
+    ('impact_T_P1_rel_error', 'P1 impact T rel. error'),
+    ('peak_P1', 'P1 peak p/(rho g H)'), ('T_peak_P1', 'T of the P1 peak'),
+    ('peak_P1_experiment', 'P1 peak, experiment'),
+    ('T_peak_P1_experiment', 'T of the P1 peak, experiment'),
+    ('peak_P3', 'P3 peak in P1\'s window'), ('peak_P3_experiment', 'P3 peak, experiment'),
+    ('own_impact_T_P1', 'probes.csv (every step): P1 impact T'),
+    ('own_peak_P1', 'probes.csv (every step): P1 peak'),
+    ('own_at_outputs_impact_T_P1', 'probes.csv at the outputs: P1 impact T'),
+    ('own_at_outputs_peak_P1', 'probes.csv at the outputs: P1 peak'),
+    ('own_vs_metric_P1', 'max abs(probes.csv - metric) at the outputs, P1'),
+    ('own_vs_metric_P3', 'max abs(probes.csv - metric) at the outputs, P3')]
 ERROR_ROWS['db3d'] = [('a', 'a (column length along x)'), ('n2', 'n^2 = H / a')] + \
     ERROR_ROWS['db2d'] + [('MM_note', 'note')]
 
@@ -575,8 +640,8 @@ def write_report(work, out, py):
         row = lambda name, f: L.append('| %s | ' % name + ' | '.join(f(lab) for lab in labels)
                                        + ' |')
         jobd = dict(jobs)
-        row('set-up', lambda lab: '`%s`' % (jobd[lab].get('args') or jobd[lab].get('sets')
-                                             or '(example defaults)') +
+        row('set-up', lambda lab: '`%s`' % ((jobd[lab].get('args') or jobd[lab].get('sets')
+                                              or '(example defaults)') + _outputs(jobd[lab])) +
             ('' if jobd[lab]['code'] == 'pysph' else ' %s' % jobd[lab]['precision']))
         row('particles', lambda lab: _particles(first[lab]))
         row('steps', lambda lab: fmt(_steps(first[lab])))
@@ -611,6 +676,10 @@ def write_report(work, out, py):
         if any(bad.values()):
             row('metric error', lambda lab: str(bad[lab] or ''))
         L += ['', NOTES[case]]
+        if case == 'obstacle':
+            fig = obstacle_figure(case, labels, first, os.path.dirname(os.path.abspath(out)))
+            if fig:
+                L += ['', '![P1 and P3 against T](%s)' % os.path.basename(fig)]
         failed = [r for t in thrs for lab in labels for r in g.get((case, lab, t), [])
                   if r['rc'] != 0]
         L.append('')
@@ -621,6 +690,63 @@ def write_report(work, out, py):
             L.append('')
     with open(out, 'w') as f:
         f.write('\n'.join(L) + '\n')
+
+
+def _outputs(job):
+    """' --pfreq N' / ' --outputs N' where a job sets its outputs (the obstacle case)."""
+    if 'pfreq' in job:
+        return ' --pfreq %d' % job['pfreq']
+    return ' --outputs %d' % job['outputs'] if 'outputs' in job else ''
+
+
+def obstacle_figure(case, labels, first, folder):
+    """peers_obstacle_p1.png: P1 and P3 against T of every job (the metric at the outputs;
+    warpsph's per-step probes.csv thin) and the experiment; None without matplotlib or data."""
+    try:
+        import matplotlib
+        matplotlib.use('Agg')
+        import matplotlib.pyplot as plt
+        sys.path.insert(0, HERE)
+        import peer_metrics
+        from warpsph.exact.experiments import kleefsman_pressure
+    except ImportError:
+        return None
+    fig, axes = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    colours = {'pysph': 'tab:green', 'warpsph': 'tab:blue'}
+    drawn = False
+    for ax, name in zip(axes, ('P1', 'P3')):
+        lo, hi = -0.3, 2.5
+        for lab in labels:
+            rec = first[lab]
+            ser = ((rec or {}).get('errors') or {}).get('series')
+            if not ser:
+                continue
+            col = colours.get(rec['code'], 'k')
+            if rec['code'] == 'warpsph':
+                try:
+                    Ts, own = peer_metrics.own_probes(os.path.join(ROOT, rec['outdir']))
+                    ax.plot(Ts, own[name], '-', color=col, lw=0.5, alpha=0.45,
+                            label='%s, own probe every step' % lab)
+                except OSError:
+                    pass
+            ax.plot(ser['T'], ser[name], '.-', color=col, ms=4, lw=1.2,
+                    label='%s, metric at the outputs' % lab)
+            lo, hi = min(lo, min(ser[name])), max(hi, max(ser[name]))
+            drawn = True
+        Te, pe = kleefsman_pressure(name)
+        ax.plot(Te, pe, 'o-', ms=3, color='tab:red', lw=1, label='Kleefsman et al. (2005)')
+        ax.set_ylabel('%s: p / (rho g H)' % name)
+        ax.set_ylim(max(lo - 0.2, -3.0), min(hi + 0.2, 8.0))
+        ax.legend(loc='upper left', fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0].set_title('%s: dam break onto a box, dx 0.055 m' % case)
+    axes[-1].set_xlabel('T = t sqrt(g / H), H = 0.55 m')
+    axes[-1].set_xlim(0, 3.3)
+    path = os.path.join(folder, 'peers_%s_p1.png' % case)
+    if drawn:
+        fig.savefig(path, dpi=110, bbox_inches='tight')
+    plt.close(fig)
+    return path if drawn else None
 
 
 def _particles(rec):
