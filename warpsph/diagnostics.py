@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .io.report import write_table
+from .io.report import CsvTable
 from .schemes.base import Conservation
 
 #: relative growth of the total energy that stops a run (normal runs: below 1e-3): neither
@@ -56,17 +56,17 @@ class Diagnostics:
         self.path = Path(path)
         self.conservation_laws = conservation
         self.rows: list[DiagnosticsRow] = []
+        self.table = CsvTable([fl.name for fl in fields(DiagnosticsRow)], digits=17)
 
     def record(self, row: DiagnosticsRow) -> float:
         """Add ``row``; its total energy's growth since the first row (signed, relative)."""
         self.rows.append(row)
+        self.table.append(astuple(row))
         e0 = self.rows[0].total_energy
         return (row.total_energy - e0) / abs(e0) if e0 else 0.0
 
     def flush(self) -> None:
-        write_table(self.path, [fl.name for fl in fields(DiagnosticsRow)],
-                    [[f"{v:.17g}" if isinstance(v, float) else v for v in astuple(row)]
-                     for row in self.rows])
+        self.table.write(self.path)
 
     def conservation(self) -> dict:
         """Relative drifts of mass, momentum (where conserved) and total energy from the first

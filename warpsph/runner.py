@@ -32,7 +32,7 @@ from .guard import Guard, check_precision
 from .interrupt import StopRequest
 from .io import write_json
 from .io.outdir import prepare_output_dir
-from .io.report import write_rows
+from .io.report import CsvTable
 from .io.snapshot import write_snapshot
 from .io.vtk import FrameWriter
 from .launch import available_cores
@@ -156,6 +156,7 @@ class Simulation:
         self.diagnostics = Diagnostics(self.out_dir / "diagnostics.csv", self.scheme.conservation)
         self.snapshots_dir = self.out_dir / "snapshots"
         self.counters = RunCounters()
+        self.probe_table: CsvTable | None = None
         self.resumed = False
 
     def restore(self, snapshot: Path) -> None:
@@ -204,6 +205,11 @@ class Simulation:
         if self.setup.probes:
             probe = {"t": t, **summary.probes}
             self.counters.probe_rows.append(probe)
+            if self.probe_table is None:
+                self.probe_table = CsvTable(list(probe), digits=10)
+                for row in self.counters.probe_rows[:-1]:  # a restart's earlier rows
+                    self.probe_table.append(row.values())
+            self.probe_table.append(probe.values())
 
     def write_snapshot(self, path: Path) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -222,8 +228,8 @@ class Simulation:
         self.frames.write(index, self.counters.t, view["x"], self.scheme.frame_fields(view))
         self.write_snapshot(self.snapshots_dir / f"snapshot_{index:05d}.h5")
         self.diagnostics.flush()
-        if self.counters.probe_rows:
-            write_rows(self.out_dir / "probes.csv", self.counters.probe_rows)
+        if self.probe_table is not None:
+            self.probe_table.write(self.out_dir / "probes.csv")
 
     def compile(self) -> None:
         """Load (compiling where not cached) every Warp module the run launches."""

@@ -136,26 +136,22 @@ class StepReport:
 
     def read(self) -> Summary:
         """The record, copied to the host (the step's one transfer) and decoded."""
-        r = self.record.numpy()[0]
-        tot = r["totals"]
-        code = float(r["criterion"])
+        array = self.record.numpy()
+        r = dict(zip(array.dtype.names, array.tolist()[0]))  # plain Python values, at once
+        tot = dict(zip(array.dtype["totals"].names, r["totals"]))
+        code = r["criterion"]
         limiter = "output" if code == OUTPUT_CRITERION else self.criteria[int(code)]
-        n = self.model.n_moving
         return Summary(
-            t=float(r["t"]), dt_next=float(r["dt_next"]), t_next=float(r["t_next"]),
-            landing=bool(r["landing"]), limiter_next=limiter,
-            newton_failed=bool(r["newton_failed"]), list_entries=int(r["list_entries"]),
-            displacement=float(tot["displacement"]), speed_max=float(tot["speed"]),
-            inside_obstacles=int(tot["inside"]),
-            mass=float(tot["mass"]),
-            momentum=tuple(float(c) for c in tot["momentum"]),
-            momentum_abs_sum=float(tot["momentum_abs"]), kinetic_energy=float(tot["kinetic"]),
-            internal_energy=float(tot["internal"]), potential_energy=float(tot["potential"]),
-            rho_min=float(tot["rho_min"]), rho_max=float(tot["rho_max"]),
-            h_min=float(tot["h_min"]), h_max=float(tot["h_max"]), h_mean=float(tot["h_sum"]) / n,
-            u_min=float(tot["u_min"]), finite=bool(tot["finite"]),
+            t=r["t"], dt_next=r["dt_next"], t_next=r["t_next"], landing=bool(r["landing"]),
+            limiter_next=limiter, newton_failed=bool(r["newton_failed"]),
+            list_entries=r["list_entries"], displacement=tot["displacement"],
+            speed_max=tot["speed"], inside_obstacles=tot["inside"], mass=tot["mass"],
+            momentum=tuple(tot["momentum"]), momentum_abs_sum=tot["momentum_abs"],
+            kinetic_energy=tot["kinetic"], internal_energy=tot["internal"],
+            potential_energy=tot["potential"], rho_min=tot["rho_min"], rho_max=tot["rho_max"],
+            h_min=tot["h_min"], h_max=tot["h_max"], h_mean=tot["h_sum"] / self.model.n_moving,
+            u_min=tot["u_min"], finite=bool(tot["finite"]),
             lower=np.array(tot["lower"]), upper=np.array(tot["upper"]),
             all_lower=np.array(tot["all_lower"]), all_upper=np.array(tot["all_upper"]),
-            probes={**{probe.name: probe.value(float(v))
-                       for probe, v in zip(self.extrema, tot["probes"])},
-                    **{probe.name: float(v) for probe, v in zip(self.points, r["points"])}})
+            probes={**{probe.name: probe.value(v) for probe, v in zip(self.extrema, tot["probes"])},
+                    **{probe.name: v for probe, v in zip(self.points, r["points"])}})

@@ -3,20 +3,29 @@
 from __future__ import annotations
 
 import csv
+import io
 from pathlib import Path
 
 from . import atomic_path
 
 
-def write_table(path: Path, header: list[str], rows: list[list]) -> None:
-    with atomic_path(path) as tmp:
-        with open(tmp, "w", newline="") as f:
-            writer = csv.writer(f)
-            writer.writerow(header)
-            writer.writerows(rows)
+class CsvTable:
+    """Rows formatted once, when added; ``write`` rewrites the file atomically with every row
+    (a run rewrites its tables at every output: formatting them anew each time grew with the
+    square of the steps)."""
 
+    def __init__(self, header: list[str], digits: int):
+        self.header, self.digits = list(header), digits
+        self.lines: list[str] = []
 
-def write_rows(path: Path, rows: list[dict]) -> None:
-    """A list of same-keyed dicts as CSV, atomically (floats to 10 digits)."""
-    write_table(path, list(rows[0]), [[f"{v:.10g}" if isinstance(v, float) else v
-                                       for v in row.values()] for row in rows])
+    def append(self, values) -> None:
+        out = io.StringIO()
+        csv.writer(out).writerow([f"{v:.{self.digits}g}" if isinstance(v, float) else v
+                                  for v in values])
+        self.lines.append(out.getvalue())
+
+    def write(self, path: Path) -> None:
+        head = io.StringIO()
+        csv.writer(head).writerow(self.header)
+        with atomic_path(path) as tmp:
+            tmp.write_text(head.getvalue() + "".join(self.lines))
