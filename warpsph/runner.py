@@ -106,28 +106,34 @@ def make_model(setup: SceneSetup, options: RunOptions) -> Model:
 
 class StepGraph:
     """On CUDA: a step, the clock's advance and the step report captured once as a graph and
-    replayed while nothing forces a rebuild (a grid that changed its cells or grew)."""
+    replayed while nothing forces a new one (a grid that changed its cells or grew, a
+    neighbour struct that was replaced). A step that rebuilds a neighbour list runs eagerly.
+    Kept off the CPU: Warp's CPU graph (APIC) saved only ~0.1 ms a step at 3000 particles and
+    its replay was not bit-identical to eager stepping."""
 
     def __init__(self, sim: Simulation):
         self.sim = sim
         self.graph = None
+        self.struct = None  # the neighbour struct the graph was captured with
 
     def invalidate(self) -> None:
         self.graph = None
 
-    def launch(self) -> None:
+    def eager(self) -> None:
         sim = self.sim
-        if sim.scheme.neighbours.stale:  # a step that rebuilds the neighbour list: no replay
-            sim.scheme.step(sim.particles)
-            sim.report.advance()
-            sim.report.reduce(sim.particles)
+        sim.scheme.step(sim.particles)
+        sim.report.advance()
+        sim.report.reduce(sim.particles)
+
+    def launch(self) -> None:
+        neighbours = self.sim.scheme.neighbours
+        if neighbours.stale:
+            self.eager()
             return
-        if self.graph is None:
-            with wp.ScopedCapture(device=sim.model.device) as capture:
-                sim.scheme.step(sim.particles)
-                sim.report.advance()
-                sim.report.reduce(sim.particles)
-            self.graph = capture.graph
+        if self.graph is None or neighbours.struct is not self.struct:
+            with wp.ScopedCapture(device=self.sim.model.device) as capture:
+                self.eager()  # recorded, not run, on CUDA
+            self.graph, self.struct = capture.graph, neighbours.struct
         wp.capture_launch(self.graph)
 
 
