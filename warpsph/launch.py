@@ -22,6 +22,9 @@ import warp as wp
 
 #: Below this many particles per chunk a launch is not split (thread hand-off costs ~20 us).
 MIN_CHUNK = 1024
+#: The same for streaming kernels (a few loads and stores per particle: the sort's gathers, the
+#: step report): split at 6518 particles, the sort took 5x as long on 2 threads as on 1.
+STREAMING_CHUNK = 65536
 
 
 def available_cores() -> int:
@@ -104,19 +107,20 @@ class Launcher:
         #: (kernel, start, count, workers) -> (argument key, arguments, launches[worker][chunk])
         self._recorded: dict = {}
 
-    def workers(self, count: int, per_item: int = 1) -> int:
+    def workers(self, count: int, per_item: int = 1, min_chunk: int = MIN_CHUNK) -> int:
         """How many threads a launch over ``count`` items of ``per_item`` particles runs on."""
-        return max(1, min(self.threads, count * per_item // MIN_CHUNK))
+        return max(1, min(self.threads, count * per_item // min_chunk))
 
     def __call__(self, kernel, count: int, args: list, start: int = 0, split: bool = True,
-                 per_item: int = 1) -> None:
+                 per_item: int = 1, min_chunk: int = MIN_CHUNK) -> None:
         """Run ``kernel`` over items [start, start + count) with ``args`` after the offset (an
-        item is a particle, or a block of ``per_item`` of them); ``split=False`` for streaming
-        kernels, which cost less than handing them to a thread."""
+        item is a particle, or a block of ``per_item`` of them), in chunks of at least
+        ``min_chunk`` particles (:data:`STREAMING_CHUNK` for streaming kernels); ``split=False``
+        for those that always cost less than handing them to a thread."""
         if count <= 0:
             return
-        workers = self.workers(count, per_item) if split else 1
-        launches = self.recorded(kernel, count, args, start, workers, per_item)
+        workers = self.workers(count, per_item, min_chunk) if split else 1
+        launches = self.recorded(kernel, count, args, start, workers, per_item, min_chunk)
         taken = itertools.count()  # next() is atomic under the GIL
 
         def work(worker: int) -> None:
@@ -139,14 +143,14 @@ class Launcher:
             f.result()
 
     def recorded(self, kernel, count: int, args: list, start: int, workers: int,
-                 per_item: int) -> list[list]:
+                 per_item: int, min_chunk: int = MIN_CHUNK) -> list[list]:
         """The launches of every chunk for every worker, recorded once per argument list."""
         site = (kernel, start, count, workers)
         key = tuple(_arg_key(a) for a in args)
         entry = self._recorded.get(site)
         if entry is None or entry[0] != key:
             parts = 1 if workers == 1 else min(workers * self.CHUNKS_PER_THREAD,
-                                               count * per_item // MIN_CHUNK, count)
+                                               count * per_item // min_chunk, count)
             ranges = chunks(start, start + count, parts)
             launches = []
             for worker in range(workers):

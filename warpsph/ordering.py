@@ -24,6 +24,7 @@ import numpy as np
 import warp as wp
 
 from .kernels.common import vector_type
+from .launch import STREAMING_CHUNK
 
 
 def cell_order(x: np.ndarray, ids: np.ndarray, cell: float,
@@ -118,5 +119,5 @@ class MemoryOrder:
             if array.shape[0] == model.n:
                 scratch = self.scratch[f.element]
                 model.launch(gather_kernel(f.element.warp_type(model.scalar)), model.n,
-                             [array, self.index, scratch])
+                             [array, self.index, scratch], min_chunk=STREAMING_CHUNK)
                 wp.copy(array, scratch)

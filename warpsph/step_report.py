@@ -17,6 +17,7 @@ import warp as wp
 from .config import ConfigError
 from .kernels.reduce import BLOCK, CLOCK, MAX_PROBES, OUTPUT_CRITERION, Report, Totals, \
     identity, probe_specs, report_kernels
+from .launch import STREAMING_CHUNK
 from .probes import split
 
 
@@ -131,7 +132,7 @@ class StepReport:
         model.launch(self.partial, self.blocks,
                      [model.n, model.n_moving, p, self.params, self.specs, len(self.extrema),
                       self.obstacles, self.n_obstacles, self.start, self.partials],
-                     per_item=BLOCK)
+                     per_item=BLOCK, min_chunk=STREAMING_CHUNK)
         self._finish.launch()
 
     def read(self) -> Summary:
