@@ -105,11 +105,12 @@ class NeighbourSearch:
     field ``x_build`` (where they were at the build)."""
 
     def __init__(self, grid: NeighbourGrid, mode: str = "grid", radius: float = 0.0,
-                 skin: float = 0.0, n: int = 0):
+                 skin: float = 0.0, n: int = 0, n_moving: int | None = None):
         if mode not in ("grid", "list"):
             raise ValueError(f"neighbours {mode!r}: 'grid' or 'list'")
         self.grid, self.mode, self.radius, self.skin = grid, mode, radius, skin
         self.n = n
+        self.n_moving = n if n_moving is None else n_moving  # the rows beyond: moving only
         dev, T = grid.device, grid.scalar
         self.struct = Neighbours()
         self.struct.capacity = 0
@@ -163,12 +164,13 @@ class NeighbourSearch:
         if self.struct.grid != grid.id:
             self._replace(grid=grid.id)
         radius = T(self.radius + self.skin)
-        launch(self.count_kernel, self.n, [grid.id, p.x, radius, self.counts])
+        launch(self.count_kernel, self.n, [grid.id, p.x, self.n_moving, radius, self.counts])
         wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)
         if self.struct.capacity == 0:  # the first build: its size, read once
             self.reserve(int(self.struct.start.numpy()[self.n]))
         launch(self.fill_kernel, self.n,
-               [grid.id, p.x, radius, self.struct.start, self.struct.capacity, self.struct.index])
+               [grid.id, p.x, self.n_moving, radius, self.struct.start, self.struct.capacity,
+                self.struct.index])
         wp.copy(p.x_build, p.x)  # the particles' field, for the step report's displacement
         self.stale = False
         self.builds += 1

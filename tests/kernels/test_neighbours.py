@@ -78,3 +78,15 @@ def test_particles_beyond_the_capacity_query_the_grid():
     start = scheme.neighbours.struct.start.numpy()
     assert (start[1:] > 200).sum() > model.n // 2  # most particles took the fallback
     assert_same(grid, listed, model.n_fluid)
+
+
+def test_a_walls_list_holds_only_the_fluid():
+    """No pass sums a wall-wall pair: the walls' rows list the fluid within reach only, and the
+    fluid's rows list every particle within reach (walls included)."""
+    _, scheme, model = evaluate("list")
+    start = scheme.neighbours.struct.start.numpy()
+    index = scheme.neighbours.struct.index.numpy()
+    rows = [index[start[i]:start[i + 1]] for i in range(model.n)]
+    assert all((row < model.n_fluid).all() for row in rows[model.n_fluid:])
+    assert any(len(row) for row in rows[model.n_fluid:])  # walls next to the water see it
+    assert any((row >= model.n_fluid).any() for row in rows[:model.n_fluid])

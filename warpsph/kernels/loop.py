@@ -12,9 +12,11 @@ for every candidate j with r_ij < radius (``me`` holds what the kernel loaded of
   particle in the cells overlapping the query box, i itself included);
 - ``"list"``: a Verlet list (:class:`Neighbours`, CSR: the candidates of i are
   ``index[start[i]:start[i+1]]``, every j within the list radius, the pass radius plus a skin,
-  when it was built, in increasing j, i itself included), reused while no particle has moved
-  more than half the skin. A particle whose list did not fit the list's capacity queries the
-  grid of the build, with the radius widened by the skin, which finds the same neighbours.
+  when it was built, in increasing j, i itself included; a fixed particle's, the moving
+  ones only), reused while no particle has moved more than half the skin. A particle whose
+  list did not fit the list's capacity queries the grid of the build, with the radius widened
+  by the skin, which finds the same neighbours (and a fixed particle's pair function skips
+  the fixed ones it finds).
 
 Either way the distance test below keeps the candidates inside ``radius``, and each pair
 function decides what r = 0 means for its sums (the self term of a density sum; no gradient).

@@ -20,7 +20,7 @@ class FindNeighbours:
                  skin: float = 0.0):
         grid = NeighbourGrid(model.dim, SUPPORT[smoothing], model.scalar, model.device)
         self.model = model
-        self.search = NeighbourSearch(grid, mode, radius, skin, model.n)
+        self.search = NeighbourSearch(grid, mode, radius, skin, model.n, model.n_moving)
 
     @property
     def kernels(self) -> list:
@@ -30,8 +30,8 @@ class FindNeighbours:
         if self.search.mode == "list":
             return (f"Verlet list of the neighbours within the support {self.search.radius:.4g} + "
                     f"a skin {self.search.skin:.4g} (CSR over a wp.HashGrid, each particle's in "
-                    "index order), rebuilt when a particle may have moved half the skin, after "
-                    "a sort by cell, or when it outgrew its capacity")
+                    "index order, a wall's only the fluid's), rebuilt when a particle may have "
+                    "moved half the skin, after a sort by cell, or when it outgrew its capacity")
         return "wp.HashGrid rebuilt over the predicted positions, cell = kernel support"
 
     def __call__(self, p) -> None:
