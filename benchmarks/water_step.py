@@ -2,7 +2,7 @@
 step of each stage, of the step report and of the host, with the Verlet list and with the
 grid, on 1 and 2 threads; and the memory per particle of each mode.
 
-    python benchmarks/water_step.py [--t-end 0.1] [--repeat 3] [--set dx=0.02 ...]
+    python benchmarks/water_step.py [--scene dam-break] [--t-end 0.1] [--repeat 3] [--set dx=0.02 ...]
 
 Each measurement runs the scene to ``--t-end`` through ``Simulation.run`` (compilation is
 outside its stepping time) with every stage, the leapfrog, the sort and the report timed; the
@@ -42,8 +42,8 @@ class Timed:
         return out
 
 
-def run(sets: list[str], threads: int) -> dict:
-    scene = load_scene("dam-break")
+def run(scene_name: str, sets: list[str], threads: int) -> dict:
+    scene = load_scene(scene_name)
     params = apply_overrides(scene.defaults(), sets)
     setup = scene.build(params)
     options = RunOptions(quiet=True, outputs=1, threads=threads)
@@ -71,6 +71,7 @@ def run(sets: list[str], threads: int) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scene", default="dam-break", help="a water scene")
     parser.add_argument("--t-end", type=float, default=0.1, help="simulated time of each run")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--set", dest="sets", action="append", default=[])
@@ -82,7 +83,7 @@ def main() -> None:
     for _ in range(args.repeat):
         for mode, sets in modes.items():
             for threads in (1, 2):
-                r = run([*args.sets, *sets, f"t_end={args.t_end}"], threads)
+                r = run(args.scene, [*args.sets, *sets, f"t_end={args.t_end}"], threads)
                 key = (mode, threads)
                 if key not in best or r["total_ms"] < best[key]["total_ms"]:
                     best[key] = r
