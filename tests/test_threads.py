@@ -6,7 +6,8 @@ import pytest
 
 from warpsph.config import Precision, RunOptions, apply_overrides
 from warpsph.io.snapshot import read_snapshot
-from warpsph.launch import MIN_CHUNK, chunks
+from warpsph.launch import MIN_CHUNK, STREAMING_CHUNK, chunks
+from warpsph.particles import Model
 from warpsph.runner import run_scene
 from warpsph.scene import load_scene
 
@@ -49,3 +50,13 @@ def test_two_threads_are_bit_identical_to_one(tmp_path, scene_name, sets, precis
             assert n >= 2 * MIN_CHUNK or group != "PartType0"  # the fluid launch was split
             for name, values in one[group].items():
                 assert np.array_equal(values, two[group][name]), (group, name)
+
+
+@pytest.mark.skipif(DEVICE != "cpu", reason="launches split over CPU threads only")
+def test_one_dimensional_pair_loops_are_not_split_at_a_few_thousand_particles():
+    """A 1-D particle has ~5 neighbours: handing 3000 of them to a second thread cost more than
+    it saved (Sod at 2834 particles: 1.5x slower on 2 threads), while 2-D and 3-D split."""
+    models = {dim: Model(dim=dim, n=3000, precision=Precision.FLOAT32, device=DEVICE, threads=2)
+              for dim in (1, 2, 3)}
+    assert [models[dim].launch.workers(3000) for dim in (1, 2, 3)] == [1, 2, 2]
+    assert models[1].launch.workers(2 * STREAMING_CHUNK) == 2

@@ -27,6 +27,14 @@ MIN_CHUNK = 1024
 STREAMING_CHUNK = 65536
 
 
+def pair_loop_chunk(dim: int) -> int:
+    """The smallest chunk of a neighbour loop in ``dim`` dimensions. A 1-D particle has about 5
+    neighbours (20-60 in 2-D and 3-D), so a 1-D loop is nearly a streaming kernel: splitting it
+    never paid (Sod, 2834 particles: 10.1-10.3 s of stepping on 2 threads split, 6.7-6.9 s
+    unsplit, 6.3-6.7 s on 1 thread; 19000 particles: 19.6-20.0 s split, 20.0 s on 1 thread)."""
+    return MIN_CHUNK if dim > 1 else STREAMING_CHUNK
+
+
 def available_cores() -> int:
     """Cores this process may run on."""
     try:
@@ -99,23 +107,25 @@ class Launcher:
 
     CHUNKS_PER_THREAD = 16
 
-    def __init__(self, device: str, threads: int = 1):
+    def __init__(self, device: str, threads: int = 1, min_chunk: int = MIN_CHUNK):
         if threads < 1:
             raise ValueError(f"threads must be >= 1, not {threads}")
-        self.device = device
+        self.device, self.min_chunk = device, min_chunk
         self.threads = threads if wp.get_device(device).is_cpu else 1
         #: (kernel, start, count, workers) -> (argument key, arguments, launches[worker][chunk])
         self._recorded: dict = {}
 
-    def workers(self, count: int, per_item: int = 1, min_chunk: int = MIN_CHUNK) -> int:
-        """How many threads a launch over ``count`` items of ``per_item`` particles runs on."""
-        return max(1, min(self.threads, count * per_item // min_chunk))
+    def workers(self, count: int, per_item: int = 1, min_chunk: int = 0) -> int:
+        """How many threads a launch over ``count`` items of ``per_item`` particles runs on, in
+        chunks of at least ``min_chunk`` particles (or the launcher's own minimum, if larger)."""
+        return max(1, min(self.threads, count * per_item // max(min_chunk, self.min_chunk)))
 
     def __call__(self, kernel, count: int, args: list, start: int = 0, split: bool = True,
-                 per_item: int = 1, min_chunk: int = MIN_CHUNK) -> None:
+                 per_item: int = 1, min_chunk: int = 0) -> None:
         """Run ``kernel`` over items [start, start + count) with ``args`` after the offset (an
         item is a particle, or a block of ``per_item`` of them), in chunks of at least
-        ``min_chunk`` particles (:data:`STREAMING_CHUNK` for streaming kernels); ``split=False``
+        ``min_chunk`` particles (:data:`STREAMING_CHUNK` for streaming kernels) and of the
+        launcher's own minimum (:func:`pair_loop_chunk` of the dimension); ``split=False``
         for those that always cost less than handing them to a thread."""
         if count <= 0:
             return
@@ -143,14 +153,15 @@ class Launcher:
             f.result()
 
     def recorded(self, kernel, count: int, args: list, start: int, workers: int,
-                 per_item: int, min_chunk: int = MIN_CHUNK) -> list[list]:
+                 per_item: int, min_chunk: int = 0) -> list[list]:
         """The launches of every chunk for every worker, recorded once per argument list."""
         site = (kernel, start, count, workers)
         key = tuple(_arg_key(a) for a in args)
         entry = self._recorded.get(site)
         if entry is None or entry[0] != key:
             parts = 1 if workers == 1 else min(workers * self.CHUNKS_PER_THREAD,
-                                               count * per_item // min_chunk, count)
+                                               count * per_item
+                                               // max(min_chunk, self.min_chunk), count)
             ranges = chunks(start, start + count, parts)
             launches = []
             for worker in range(workers):

@@ -20,7 +20,7 @@ import warp as wp
 
 from .config import Precision
 from .kernels.common import matrix_type, scalar_type, vector_type
-from .launch import Launcher, until_done
+from .launch import Launcher, pair_loop_chunk, until_done
 
 _launcher = functools.cache(Launcher)
 
@@ -84,7 +84,7 @@ class Model:
     @property
     def launch(self) -> Launcher:
         """Runs a kernel over a particle range on this model's device and threads."""
-        return _launcher(self.device, self.threads)
+        return _launcher(self.device, self.threads, pair_loop_chunk(self.dim))
 
     @property
     def n_moving(self) -> int:
