@@ -91,6 +91,13 @@ class NeighbourGrid:
         """Bin the points ``x`` into the cells."""
         self._grid.build(x, self.scalar(self.cell))
 
+    def follow(self, other: NeighbourGrid) -> None:
+        """Take ``other``'s cell edge and dimensions (a second grid over some of its points)."""
+        if self._grid is None or self.dims != other.dims:
+            self.dims = other.dims
+            self._grid = wp.HashGrid(*self.dims, device=self.device, dtype=self.scalar)
+        self.cell = other.cell
+
 
 #: the list's capacity against the candidates of its first build
 LIST_HEADROOM = 1.3
@@ -117,7 +124,12 @@ class NeighbourSearch:
         self.struct.skin = 0.0
         self.stale = True
         self.builds = 0
+        #: list mode with fixed particles: a grid over the moving ones, which the fixed rows
+        #: query (most candidates of a wall are walls: in 3-D they were 3/4 of the build)
+        self.moving_grid = None
         if mode == "list":
+            if self.n_moving < n:
+                self.moving_grid = NeighbourGrid(grid.dim, grid.support, T, dev)
             self.counts = wp.zeros(n + 1, dtype=wp.int32, device=dev)
             self.struct.start = wp.zeros(n + 1, dtype=wp.int32, device=dev)
             self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
@@ -164,13 +176,21 @@ class NeighbourSearch:
         if self.struct.grid != grid.id:
             self._replace(grid=grid.id)
         radius = T(self.radius + self.skin)
-        launch(self.count_kernel, self.n, [grid.id, p.x, self.n_moving, radius, self.counts])
+        rows = [(grid, 0, self.n_moving)]  # each range of rows with the grid it queries
+        if self.moving_grid is not None:
+            self.moving_grid.follow(grid)
+            self.moving_grid.build(p.x[:self.n_moving])
+            rows.append((self.moving_grid, self.n_moving, self.n - self.n_moving))
+        for g, start, count in rows:
+            launch(self.count_kernel, count, [g.id, p.x, self.n_moving, radius, self.counts],
+                   start=start)
         wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)
         if self.struct.capacity == 0:  # the first build: its size, read once
             self.reserve(int(self.struct.start.numpy()[self.n]))
-        launch(self.fill_kernel, self.n,
-               [grid.id, p.x, self.n_moving, radius, self.struct.start, self.struct.capacity,
-                self.struct.index])
+        for g, start, count in rows:
+            launch(self.fill_kernel, count,
+                   [g.id, p.x, self.n_moving, radius, self.struct.start, self.struct.capacity,
+                    self.struct.index], start=start)
         wp.copy(p.x_build, p.x)  # the particles' field, for the step report's displacement
         self.stale = False
         self.builds += 1
