@@ -19,8 +19,9 @@ def test_cell_order_is_canonical_and_sorted_by_cell():
     shuffle = np.concatenate([rng.permutation(400), 400 + rng.permutation(100)])
     again = cell_order(x[shuffle], ids[shuffle], 0.1, [(0, 400), (400, 500)])
     assert np.array_equal(ids[shuffle][again], ids[order])
-    # cells (edge 0.1) are non-decreasing along each range, x fastest
-    cell = np.floor((x[order] - x.min(axis=0)) / 0.1).astype(int)
+    # the hash grid's cells (edge 0.1, from the origin) are non-decreasing along each range,
+    # x fastest, as the grid's query visits them
+    cell = np.floor(x[order] / 0.1).astype(int)
     key = (cell[:, 2] * 10 + cell[:, 1]) * 10 + cell[:, 0]
     assert np.all(np.diff(key[:400]) >= 0) and np.all(np.diff(key[400:]) >= 0)
 

@@ -6,9 +6,11 @@ folds its front over), so the runner sorts every particle array by cell at the s
 output and every ``every`` steps: 2-3x faster neighbour loops once a flow has mixed.
 
 The order is canonical: the key is the cell of the position (a fixed edge for the whole run:
-kernel support times the median initial h; origin at the particles' lower corner) with ties
-broken by particle id, so it depends on positions and ids only, not on the order the particles
-arrived in. Fluid and wall particles are sorted within their own ranges (fluid stays first).
+kernel support times the median initial h; cells counted from the origin, as the hash
+grid's are) with ties broken by particle id, so it depends on positions and ids only, not on
+the order the particles arrived in. With the grid's cell edge (the water scheme's fixed h), the
+grid's query, which visits cells x fastest as the key counts them, hands a Verlet list's build
+each row nearly in index order, which its insertion sort then costs little. Fluid and wall particles are sorted within their own ranges (fluid stays first).
 
 The sort runs on the device: a key per particle, (range, cell, id) packed into an int64, then
 ``wp.utils.radix_sort_pairs`` and one gather per field; it gives exactly the order of
@@ -31,8 +33,8 @@ def cell_order(x: np.ndarray, ids: np.ndarray, cell: float,
                ranges: list[tuple[int, int]]) -> np.ndarray:
     """The permutation that sorts each [start, stop) of ``ranges`` by (cell of edge ``cell``,
     id)."""
-    x = np.asarray(x, dtype=np.float64)
-    index = np.floor((x - x.min(axis=0)) / cell).astype(np.int64)
+    cells = np.floor(np.asarray(x, dtype=np.float64) / cell).astype(np.int64)
+    index = cells - cells.min(axis=0)  # the hash grid's cells, from the box's first one
     dims = index.max(axis=0) + 1
     key = (index[:, 2] * dims[1] + index[:, 1]) * dims[0] + index[:, 0]
     order = np.empty(len(x), dtype=np.int64)
@@ -47,14 +49,15 @@ def key_kernel(T):
 
     @wp.kernel(enable_backward=False)
     def cell_keys(offset: int, x: wp.array(dtype=V), ids: wp.array(dtype=wp.int32), n_moving: int,
-                  lower: wp.vec3d, dims: wp.vec3d, cell: wp.float64, shift: wp.int64,
+                  first: wp.vec3d, dims: wp.vec3d, cell: wp.float64, shift: wp.int64,
                   keys: wp.array(dtype=wp.int64), index: wp.array(dtype=wp.int32)):
-        """key = ((wall, cell) , id) in base 2^31 = ``shift``: the (range, cell, id) order."""
+        """key = ((wall, cell) , id) in base 2^31 = ``shift``: the (range, cell, id) order;
+        cells of edge ``cell`` from the origin, counted from the box's ``first``."""
         i = wp.tid() + offset
-        d = wp.vec3d(x[i]) - lower
-        ix = wp.int64(wp.floor(d[0] / cell))
-        iy = wp.int64(wp.floor(d[1] / cell))
-        iz = wp.int64(wp.floor(d[2] / cell))
+        c = wp.vec3d(x[i]) / cell
+        ix = wp.int64(wp.floor(c[0]) - first[0])
+        iy = wp.int64(wp.floor(c[1]) - first[1])
+        iz = wp.int64(wp.floor(c[2]) - first[2])
         key = (iz * wp.int64(dims[1]) + iy) * wp.int64(dims[0]) + ix
         if i >= n_moving:
             key = key + shift  # walls after the fluid
@@ -100,18 +103,18 @@ class MemoryOrder:
 
     def sort(self, p, lower, upper) -> None:
         """Sort by cell of the particles in the box [lower, upper] (every particle's, from the
-        step report: the origin of the cells is ``lower``)."""
+        step report)."""
         if not self.every:
             return
-        lower = np.asarray(lower, dtype=np.float64)
-        dims = np.floor((np.asarray(upper, dtype=np.float64) - lower) / self.cell) + 1
+        first = np.floor(np.asarray(lower, dtype=np.float64) / self.cell)
+        dims = np.floor(np.asarray(upper, dtype=np.float64) / self.cell) - first + 1
         model = self.model
         if math.prod(dims) >= 2**31 or model.n >= 2**31:
             order = cell_order(p.x.numpy(), p.id.numpy(), self.cell, self.ranges)
             self.scheme.permute(p, order)
             return
         model.launch(key_kernel(model.scalar), model.n,
-                     [p.x, p.id, model.n_moving, wp.vec3d(*lower), wp.vec3d(*dims), self.cell,
+                     [p.x, p.id, model.n_moving, wp.vec3d(*first), wp.vec3d(*dims), self.cell,
                       2**31, self.keys, self.index], split=False)
         wp.utils.radix_sort_pairs(self.keys, self.index, model.n)
         for f in self.scheme.fields:
