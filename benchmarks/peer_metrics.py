@@ -61,7 +61,9 @@ def read_snapshot(path, kind='fluid'):
             g = f[name]
         hd = f['Header'].attrs
         col = lambda k: g[k][()] if k in g else np.zeros(len(g['Coordinates']))
-        return _state(g['Coordinates'][()], g['Velocities'][()], g['Density'][()],
+        # walls keep their density as WallDensity (yt would read a Density as gas)
+        density = g['Density' if 'Density' in g or kind == 'fluid' else 'WallDensity'][()]
+        return _state(g['Coordinates'][()], g['Velocities'][()], density,
                       col('Pressure'), g['Masses'][()], col('InternalEnergy'),
                       col('SmoothingLength'), hd['Time'], hd['Step'], hd['Dimension'])
 

@@ -83,17 +83,18 @@ def W(scene, sets, precision, quick):
 
 F53 = '1.6666666666666667'
 # case -> (metric, description, [(label, job)]); the first warpsph job is the one compared
-# in the summary. Dam breaks: a = column width along x, H = column height (metric inputs).
+# in the summary (Sod: the one with about PySPH's particle count; warpsph's n_left counts the
+# left state's particles in its own lattice, PySPH's another). Dam breaks: a = column width along x, H = column height (metric inputs).
 CASES = {
     'sod720': ('sod', 'Sod tube, about 720 particles in [-0.5, 0.5], t 0.15', [
         ('PySPH nl640', P('sod', '--nl 640', 0.03)),
-        ('warpsph nl640', W('shock-tube', 'n_left=640 t_end=0.15', 'float64', 0.03)),
         ('warpsph nl440', W('shock-tube', 'n_left=440 t_end=0.15', 'float64', 0.03)),
+        ('warpsph nl640', W('shock-tube', 'n_left=640 t_end=0.15', 'float64', 0.03)),
     ]),
     'sod2880': ('sod', 'Sod tube, about 2880 particles in [-0.5, 0.5], t 0.15', [
         ('PySPH nl2560', P('sod', '--nl 2560', 0.03)),
-        ('warpsph nl2560', W('shock-tube', 'n_left=2560 t_end=0.15', 'float64', 0.03)),
         ('warpsph nl1760', W('shock-tube', 'n_left=1760 t_end=0.15', 'float64', 0.03)),
+        ('warpsph nl2560', W('shock-tube', 'n_left=2560 t_end=0.15', 'float64', 0.03)),
     ]),
     'sedov': ('sedov', 'Sedov 2-D, 104^2 = 10 816 particles, t 0.1', [
         ('PySPH', P('sedov', '', 0.01)),
