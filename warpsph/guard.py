@@ -104,7 +104,7 @@ class Guard:
         for problem in problems:
             if problem is not None:
                 what, mask = problem[0], problem[1]()
-                ids = view["id"][:n][mask]
+                ids = np.sort(view["id"][:n][mask])  # the smallest first, whatever the order
                 raise SimulationError(f"{what} at step {step} (t = {t:.6g}) in {ids.size} "
                                       f"particle(s), ids {ids[:10].tolist()}")
         if self.precision is Precision.FLOAT32:  # h > 0 and finite here

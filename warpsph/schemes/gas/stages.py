@@ -54,7 +54,7 @@ class AdaptiveSummationDensity:
     def failure(self, p) -> SimulationError:
         """The error naming the particles whose iteration failed (host copies: only then)."""
         failed = np.flatnonzero(p.h_iterations.numpy() < 0)
-        ids = p.id.numpy()[failed]
+        ids = np.sort(p.id.numpy()[failed])  # the smallest first, whatever the memory order
         return SimulationError(
             f"smoothing-length iteration did not converge in {self.physics.h_max_iterations} "
             f"passes for {failed.size} particle(s), ids {ids[:10].tolist()}")
