@@ -5,7 +5,8 @@ kernels (launches, hash-grid builds, radix sorts), per step.
                                     [--repeat K]
 
 Runs the scene through the command line (``warpsph run``) to t_end A and to t_end B, with
-Warp's launch, ``HashGrid.build`` and ``radix_sort_pairs`` timed; the differences between the
+Warp's launches (direct, and recorded ones replayed), ``HashGrid.build``, ``radix_sort_pairs``
+and ``array_scan`` timed; the differences between the
 two runs (stepping time, time inside Warp, steps) leave out the set-up, the first force
 evaluation and the outputs, so what remains per step is the step itself: the time inside Warp
 and the rest (the host's share: Python, NumPy, copies). It only wraps functions warpsph calls,
@@ -28,7 +29,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scene")
     parser.add_argument("--set", dest="sets", action="append", default=[])
-    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--threads", type=int, default=1,
+                        help="on more than 1 the launches of the threads overlap, and the time "
+                             "inside Warp is their sum: the share is meaningful on 1")
     parser.add_argument("--repeat", type=int, default=3, help="runs; the median is printed")
     parser.add_argument("--outputs", type=int, default=1)
     parser.add_argument("--t-end", required=True, help="A,B: the two end times")
@@ -49,8 +52,11 @@ def main() -> None:
         return wrapper
 
     wp.launch = timed(wp.launch)
+    if hasattr(wp, "Launch"):  # a recorded launch replayed (warpsph.launch)
+        wp.Launch.launch = timed(wp.Launch.launch)
     wp.HashGrid.build = timed(wp.HashGrid.build)
     wp.utils.radix_sort_pairs = timed(wp.utils.radix_sort_pairs)
+    wp.utils.array_scan = timed(wp.utils.array_scan)
 
     from warpsph.cli import main as cli
 

@@ -5,7 +5,8 @@ The problem is the C yardstick's: 3-D jittered lattice (jitter 0.2 sqrt(3) dx), 
 h = 1.15 dx (about 50 neighbours), Monaghan viscosity. Our density kernel adapts h (eta = 1.15,
 one Newton pass here); the force kernel is the gas kernel with grad-h terms and energy equation.
 Rates are pair interactions (r < support) per second; every figure is the best of ``--repeat``
-launches (the C code reports its best of 5 the same way). Writes ``benchmarks/RESULTS.md``.
+launches (the C code reports its best of 5 the same way). Writes its section of
+``benchmarks/RESULTS.md``.
 
     python benchmarks/throughput.py [--sizes 22,46,74,100] [--small 10,16,22] [--order-size 74]
                                     [--repeat 3] [--run-steps 20] [--out benchmarks/RESULTS.md]
@@ -14,8 +15,6 @@ launches (the C code reports its best of 5 the same way). Writes ``benchmarks/RE
 
 import argparse
 import dataclasses
-import os
-import platform
 import re
 import subprocess
 import tempfile
@@ -33,6 +32,8 @@ from warpsph.runner import Simulation
 from warpsph.scene import Scene, SceneSetup
 from warpsph.schemes import build_scheme
 from warpsph.schemes.gas import GasPhysics
+
+from sections import machine, table, write_section
 
 BENCH_SCENE = Scene("benchmark", "the C yardstick's particles", parameters=type(None),
                     setup=lambda params: None)
@@ -106,8 +107,9 @@ def measure(setup: SceneSetup, precision: Precision, repeat: int, threads: int =
     eos(state)
     force_s = best_of(lambda: forces(state), repeat)
     counts = count_pairs(state, model, grid)
-    dt, _ = scheme.time_step(state)
-    step_s = best_of(lambda: scheme.step(state, dt), repeat)
+    dt = 0.1 * float(setup.initial.h[0])  # a tenth of the Courant step: the lattice stays
+    scheme.leapfrog.dt.assign(np.array([dt, dt / 2, 0.0]))
+    step_s = best_of(lambda: scheme.step(state), repeat)
     nbytes = scheme.bytes_per_particle() * n
     nbytes += sum(b.capacity for b in density.reach_buffers)
     nbytes += grid.grid.nbytes(n)
@@ -128,7 +130,8 @@ def measure_run(n1: int, precision: Precision, threads: int, steps: int) -> dict
         probe = Simulation(BENCH_SCENE, None, setup, options, Path(tmp) / "probe")
         probe.compile()
         probe.scheme.start(probe.particles)
-        dt, _ = probe.scheme.time_step(probe.particles)
+        probe.report.set_clock(0.0, setup.t_end)
+        dt = probe.summarize().dt_next
         sim = Simulation(BENCH_SCENE, None, dataclasses.replace(setup, t_end=steps * dt * 0.999),
                          options, Path(tmp) / "run")
         spent = {"density": [], "forces": []}
@@ -185,23 +188,6 @@ def count_pairs(state, model: Model, grid) -> tuple[int, int]:
     return int(own.numpy().sum()), int(pair.numpy().sum())
 
 
-def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, Warp {wp.config.version}"
-
-
-def table(header: list[str], rows: list[list]) -> list[str]:
-    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + [
-        "| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="22,46,74,100", help="particles per side (N = n^3)")
@@ -217,7 +203,8 @@ def main() -> None:
     threads = [1, 2] if available_cores() >= 2 else [1]
     command = (f"python benchmarks/throughput.py --sizes {args.sizes} --small {args.small} "
                f"--order-size {args.order_size} --repeat {args.repeat} --run-steps {args.run_steps}")
-    lines = ["# Benchmarks", "", f"Machine: {machine()}.", f"Command: `{command}` "
+    lines = ["## Gas SPH in 3-D: kernels against C, threads, memory (`throughput.py`)", "",
+             f"Machine: {machine()}.", f"Command: `{command}` "
              f"({time.strftime('%Y-%m-%d')}); about 15 minutes.", "",
              "Problem of `shared/bench/sph_ref.c`: 3-D jittered lattice, cubic spline, h = 1.15 dx "
              "(about 50 neighbours), Monaghan viscosity. Our density stage adapts h (one Newton "
@@ -245,7 +232,7 @@ def main() -> None:
                                  f"{r['density_ms']:.1f}", f"{r['density_rate']:.1f}", ratio_d,
                                  f"{r['force_ms']:.1f}", f"{r['force_rate']:.1f}", ratio_f])
                     print(rows[-1], flush=True)
-    lines += ["## Neighbour kernels per core, against the C loops (1 thread)", ""]
+    lines += ["### Neighbour kernels per core, against the C loops (1 thread)", ""]
     lines += table(["N", "precision", "neighbours", "density ms", "density Mpairs/s", "/ C",
                     "force ms", "force Mpairs/s", "/ C"], rows)
     lines += ["", "C yardstick (`gcc -O3 -march=native`, float32, cell list sorted by cell, the "
@@ -261,7 +248,7 @@ def main() -> None:
                      f"{one['step_ms'] / r['step_ms']:.2f}", f"{r['step_us_per_particle']:.2f}",
                      f"{r['step_ms'] / (r['density_ms'] + r['force_ms']):.2f}",
                      f"{r['bytes_per_particle']:.0f}"])
-    lines += ["", "## Threads, linear cost, memory", "",
+    lines += ["", "### Threads, linear cost, memory", "",
               "Step: a bare DKD step (drift, grid build, density, EOS, forces, kick, drift). Speed-up: "
               "the same step on 1 thread over this one. Results on 1 and 2 threads are "
               "bit-identical (tests/test_threads.py).", ""]
@@ -277,7 +264,7 @@ def main() -> None:
             rows.append([r["n"], precision.value, t, r["steps"], f"{r['step_ms']:.1f}",
                          f"{r['loops_ms']:.1f}", f"{r['step_ms'] / r['loops_ms']:.2f}"])
             print(rows[-1], flush=True)
-    lines += ["", "## Whole step of a run", "",
+    lines += ["", "### Whole step of a run", "",
               "`Simulation.run` on the same particles: time-step control, the finite / h / domain "
               "guard, diagnostics every step, sorting by cell every 10 steps, one output (VTK + "
               "HDF5) at the end; against the time its density and force stages took in those "
@@ -295,9 +282,9 @@ def main() -> None:
                          f"{r['force_ms']:.2f}", f"{overhead:.2f}",
                          f"{r['step_us_per_particle']:.2f}"])
             print(rows[-1], flush=True)
-    lines += ["", "## Small N: per-step overhead (float32)", "",
-              "Overhead = bare step - density - force: the grid build, four streaming launches "
-              "and the host-side cell-size computation.", ""]
+    lines += ["", "### Small N: per-step overhead (float32)", "",
+              "Overhead = bare step - density - force: the grid build, the EOS and the "
+              "leapfrog's four streaming launches (drift, predict, kick, drift).", ""]
     lines += table(["N", "threads", "step ms", "density ms", "force ms", "overhead ms",
                     "us per particle-step"], rows)
 
@@ -313,16 +300,16 @@ def main() -> None:
     sorted_setup = dataclasses.replace(setup, initial=dataclasses.replace(ic, x=ic.x[order],
                                                                           v=ic.v[order]))
     r = measure(sorted_setup, Precision.FLOAT32, args.repeat)
-    rows.append([r["n"], "sorted by cell (warpsph.neighbours.cell_order)",
+    rows.append([r["n"], "sorted by cell (warpsph.ordering.cell_order)",
                  f"{r['density_ms']:.1f}", f"{r['force_ms']:.1f}"])
     print(rows[-1], flush=True)
-    lines += ["", "## Particle order in memory (float32, 1 thread)", "",
+    lines += ["", "### Particle order in memory (float32, 1 thread)", "",
               "Runs sort their particles by grid cell every 10 steps and at every output.", ""]
     lines += table(["N", "memory order", "density ms", "force ms"], rows)
 
     lines += ["", "CUDA: no GPU was lent to the session that produced these figures; the kernels "
               "are the same on CUDA (`--device cuda:0`) but have not been measured there.", ""]
-    args.out.write_text("\n".join(lines))
+    write_section(args.out, "throughput", lines)
     print(f"-> {args.out}")
 
 

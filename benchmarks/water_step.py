@@ -2,18 +2,22 @@
 step of each stage, of the step report and of the host, with the Verlet list and with the
 grid, on 1 and 2 threads; and the memory per particle of each mode.
 
-    python benchmarks/water_step.py [--scene dam-break] [--t-end 0.1] [--repeat 3] [--set dx=0.02 ...]
+    python benchmarks/water_step.py [--scene dam-break] [--t-end 0.1] [--repeat 3]
+                                    [--set dx=0.02 ...] [--out benchmarks/RESULTS.md]
 
 Each measurement runs the scene to ``--t-end`` through ``Simulation.run`` (compilation is
 outside its stepping time) with every stage, the leapfrog, the sort and the report timed; the
 rest of a step's wall time is the host's. The best of ``--repeat`` runs, taken alternately over
-the modes and thread counts. Prints Markdown (benchmarks/RESULTS.md has it).
+the modes and thread counts. Prints a Markdown table; with ``--out``, writes it as the scene's
+section of that file.
 """
 
 from __future__ import annotations
 
 import argparse
 import collections
+import shlex
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -24,6 +28,8 @@ from warpsph.config import RunOptions, apply_overrides
 from warpsph.io.outdir import prepare_output_dir
 from warpsph.runner import Simulation
 from warpsph.scene import load_scene
+
+from sections import machine, table, write_section
 
 
 class Timed:
@@ -75,6 +81,7 @@ def main() -> None:
     parser.add_argument("--t-end", type=float, default=0.1, help="simulated time of each run")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--set", dest="sets", action="append", default=[])
+    parser.add_argument("--out", type=Path, help="write the table as a section of this file")
     args = parser.parse_args()
     wp.config.log_level = wp.LOG_WARNING
     wp.init()
@@ -88,13 +95,21 @@ def main() -> None:
                 if key not in best or r["total_ms"] < best[key]["total_ms"]:
                     best[key] = r
     names = sorted({k for r in best.values() for k in r["stages"]})
-    print("| mode | threads | steps | ms per step | " + " | ".join(names) +
-          " | host ms | bytes/particle (fields + list) |")
-    print("|---|---|---|---|" + "---|" * len(names) + "---|---|")
-    for (mode, threads), r in best.items():
-        cells = [f"{r['stages'].get(k, 0.0):.3f}" for k in names]
-        print(f"| {mode} | {threads} | {r['steps']} | {r['total_ms']:.2f} | " + " | ".join(cells)
-              + f" | {r['host_ms']:.2f} | {r['bytes']} + {r['list_bytes']:.0f} |")
+    rows = [[mode, threads, r["steps"], f"{r['total_ms']:.2f}",
+             *(f"{r['stages'].get(k, 0.0):.3f}" for k in names), f"{r['host_ms']:.2f}",
+             f"{r['bytes']} + {r['list_bytes']:.0f}"] for (mode, threads), r in best.items()]
+    lines = table(["mode", "threads", "steps", "ms per step", *names, "host ms",
+                   "bytes/particle (fields + list)"], rows)
+    print("\n".join(lines))
+    if args.out:
+        n = next(iter(best.values()))["n"]
+        command = "python benchmarks/water_step.py " + shlex.join(sys.argv[1:])
+        write_section(args.out, f"water-step-{args.scene}", [
+            f"## The water step taken apart: {args.scene}, {n} particles (`water_step.py`)", "",
+            f"Machine: {machine()}. Command: `{command}` ({time.strftime('%Y-%m-%d')}). Time per "
+            "step of each stage (ms, best of the repeats), the rest of the step's wall time "
+            "being the host's; the memory of the particles' fields and of the Verlet list.",
+            "", *lines, ""])
 
 
 if __name__ == "__main__":
