@@ -12,6 +12,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import h5py
+import warp as wp
+
 from warpsph.config import RunOptions, apply_overrides
 from warpsph.runner import run_scene
 from warpsph.scene import load_scene
@@ -25,6 +28,7 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=None)
     parser.add_argument("--set", dest="sets", action="append", default=[])
     args = parser.parse_args()
+    wp.config.quiet = True  # no module-load lines in the table
     scene = load_scene("dam-break-obstacle")
     print("| dx | particles (fluid) | steps | stepping s | impact T at P1 (experiment) | peak P1 "
           "as recorded / filtered (experiment) | P1 mean, 3 <= T <= 5 | P3 mean |")
@@ -36,7 +40,12 @@ def main() -> None:
                            RunOptions(quiet=True, outputs=15, threads=args.threads), out,
                            overwrite=True)
         r, e = result.report, result.report["errors"]
-        fluid = int(round((1.228 / float(dx))) * round(1.0 / float(dx)) * round(0.55 / float(dx)))
+        if not result.ok:  # a failed run has no errors: say how it ended
+            print(f"| {dx} | {r['n_particles']} | {r['steps']} | - | {r['status']} | | | |",
+                  flush=True)
+            continue
+        with h5py.File(sorted((out / "snapshots").glob("snapshot_*.h5"))[-1]) as snapshot:
+            fluid = int(snapshot["Header"].attrs["NumPart_Total"][0])
 
         def mean(name):
             key = f"mean_{name}_T3_5"
