@@ -112,7 +112,7 @@ def measure(setup: SceneSetup, precision: Precision, repeat: int, threads: int =
     step_s = best_of(lambda: scheme.step(state), repeat)
     nbytes = scheme.bytes_per_particle() * n
     nbytes += sum(b.capacity for b in density.reach_buffers)
-    nbytes += grid.grid.nbytes(n)
+    nbytes += grid.search.grid.nbytes(n)
     return {"n": n, "threads": threads, "build_ms": 1e3 * build_s, "density_ms": 1e3 * density_s,
             "passes": passes, "density_rate": counts[0] * passes / density_s / 1e6,
             "force_ms": 1e3 * force_s, "force_rate": counts[1] / force_s / 1e6,
@@ -183,7 +183,7 @@ def count_pairs(state, model: Model, grid) -> tuple[int, int]:
         _count_kernels[T] = count
     own = wp.zeros(model.n, dtype=wp.int32)
     pair = wp.zeros(model.n, dtype=wp.int32)
-    wp.launch(_count_kernels[T], dim=model.n, inputs=[grid.grid.id, state.x, state.h, state.h_reach],
+    wp.launch(_count_kernels[T], dim=model.n, inputs=[grid.search.grid.id, state.x, state.h, state.h_reach],
               outputs=[own, pair])
     return int(own.numpy().sum()), int(pair.numpy().sum())
 
