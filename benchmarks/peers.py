@@ -84,7 +84,8 @@ def W(scene, sets, precision, quick):
 F53 = '1.6666666666666667'
 # case -> (metric, description, [(label, job)]); the first warpsph job is the one compared
 # in the summary (Sod: the one with about PySPH's particle count; warpsph's n_left counts the
-# left state's particles in its own lattice, PySPH's another). Dam breaks: a = column width along x, H = column height (metric inputs).
+# left state's particles in its own lattice, PySPH's another). Dam breaks: a = column width
+# along x, H = column height (metric inputs).
 CASES = {
     'sod720': ('sod', 'Sod tube, about 720 particles in [-0.5, 0.5], t 0.15', [
         ('PySPH nl640', P('sod', '--nl 640', 0.03)),

@@ -10,7 +10,8 @@ kernel support times the median initial h; cells counted from the origin, as the
 grid's are) with ties broken by particle id, so it depends on positions and ids only, not on
 the order the particles arrived in. With the grid's cell edge (the water scheme's fixed h), the
 grid's query, which visits cells x fastest as the key counts them, hands a Verlet list's build
-each row nearly in index order, which its insertion sort then costs little. Fluid and wall particles are sorted within their own ranges (fluid stays first).
+each row nearly in index order, which its insertion sort then costs little. Fluid and wall
+particles are sorted within their own ranges (fluid stays first).
 
 The sort runs on the device: a key per particle, (range, cell, id) packed into an int64, then
 ``wp.utils.radix_sort_pairs`` and one gather per field; it gives exactly the order of
