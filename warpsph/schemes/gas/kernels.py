@@ -87,13 +87,20 @@ def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False):
         inv_h: T
         reach: wp.array(dtype=T)
 
-    @wp.struct
-    class DensitySums:
-        f: T  # sum m_j f(q)
-        dh: T  # sum m_j (d f + q f')
-        div: T  # -sum m_j f'/r v_ij . x_ij (or, with ``gradient``, the outer product)
-        curl: V
-        grad: M
+    # the sums of one pass, no more: the loop selects the whole struct at every candidate
+    if gradient:
+        @wp.struct
+        class DensitySums:
+            f: T  # sum m_j f(q)
+            dh: T  # sum m_j (d f + q f')
+            grad: M  # -sum m_j f'/r v_ij x_ij^T
+    else:
+        @wp.struct
+        class DensitySums:
+            f: T
+            dh: T
+            div: T  # -sum m_j f'/r v_ij . x_ij
+            curl: V  # its antisymmetric part, as a vector
 
     @wp.func
     def density_pair(p: Particles, params: Params, me: DensitySelf, j: int, dx: V, r2: T,
