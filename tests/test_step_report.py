@@ -7,6 +7,7 @@ import pytest
 import warp as wp
 
 from warpsph.config import Precision, RunOptions, apply_overrides
+from warpsph.kernels.reduce import Report
 from warpsph.ordering import MemoryOrder, cell_order
 from warpsph.particles import InitialConditions, Model
 from warpsph.probes import FastestSpeed, Highest
@@ -131,6 +132,10 @@ def test_sort_on_the_device_is_the_hosts_canonical_order():
     np.testing.assert_array_equal(p.x.numpy()[by_id], x[np.argsort(ids)])  # fields move along
 
 
+def nbytes(array) -> int:
+    return array.size * wp.types.type_size_in_bytes(array.dtype)
+
+
 class Transfers:
     """Counts reads of device arrays to the host (``.numpy()``) and writes from it
     (``assign``), with their sizes."""
@@ -141,12 +146,12 @@ class Transfers:
 
         def counted_numpy(array):
             if self.on:
-                self.log.append(("read", array.size))
+                self.log.append(("read", nbytes(array)))
             return numpy(array)
 
         def counted_assign(array, values):
             if self.on:
-                self.log.append(("write", array.size))
+                self.log.append(("write", nbytes(array)))
             return assign(array, values)
 
         monkeypatch.setattr(wp.array, "numpy", counted_numpy)
@@ -181,6 +186,8 @@ def test_one_small_read_per_step_between_outputs(tmp_path, monkeypatch, scene, s
     assert result.ok and len(steps) >= 10
     reads = [size for kind, size in transfers.log if kind == "read"]
     writes = [size for kind, size in transfers.log if kind == "write"]
-    # every step one record; the output step also its refreshed record and one clock write
-    assert len(reads) == len(steps) + 1 and set(reads) == {1}, transfers.log[:20]
-    assert len(writes) <= 1
+    # every step one record (its bytes); the output step also its refreshed record and one
+    # clock write (one float64)
+    record_bytes = wp.types.type_size_in_bytes(Report)
+    assert len(reads) == len(steps) + 1 and set(reads) == {record_bytes}, transfers.log[:20]
+    assert record_bytes < 1024 and writes in ([], [8])

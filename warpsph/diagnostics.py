@@ -8,7 +8,7 @@ fluid, energy as a drift (a gas) or as dissipation that must never turn into a g
 
 from __future__ import annotations
 
-from dataclasses import astuple, dataclass, fields
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -56,12 +56,13 @@ class Diagnostics:
         self.path = Path(path)
         self.conservation_laws = conservation
         self.rows: list[DiagnosticsRow] = []
-        self.table = CsvTable([fl.name for fl in fields(DiagnosticsRow)], digits=17)
+        self.names = tuple(fl.name for fl in fields(DiagnosticsRow))
+        self.table = CsvTable(list(self.names), digits=17)
 
     def record(self, row: DiagnosticsRow) -> float:
         """Add ``row``; its total energy's growth since the first row (signed, relative)."""
         self.rows.append(row)
-        self.table.append(astuple(row))
+        self.table.append([getattr(row, name) for name in self.names])  # astuple: 10x slower
         e0 = self.rows[0].total_energy
         return (row.total_energy - e0) / abs(e0) if e0 else 0.0
 

@@ -30,6 +30,11 @@ class Domain:
         """Mask of the rows of ``x`` (N, 3) outside the box."""
         return np.any((x < np.asarray(self.lower)) | (x > np.asarray(self.upper)), axis=1)
 
+    def holds(self, lower, upper) -> bool:
+        """Whether the box [lower, upper] (3 components each) lies inside, bounds included."""
+        return not any(a < lo or b > hi
+                       for a, b, lo, hi in zip(lower, upper, self.lower, self.upper))
+
     def describe(self) -> str:
         return " x ".join(f"[{lo:g}, {hi:g}]" for lo, hi in zip(self.lower, self.upper)
                           if np.isfinite(lo) or np.isfinite(hi))

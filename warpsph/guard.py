@@ -52,19 +52,19 @@ class Guard:
     def check(self, summary, step: int, t: float, view) -> None:
         """The checks on the step report's statistics (no copy); where one fails, the host
         arrays (``view()``) are checked to name the particles."""
-        half_extent = 0.5 * float(np.max(summary.upper - summary.lower))
+        lower, upper = summary.lower.tolist(), summary.upper.tolist()  # plain floats: 3 numbers
+        half_extent = 0.5 * max(hi - lo for lo, hi in zip(lower, upper))
         suspicious = (not summary.finite or summary.rho_min <= 0 or summary.h_min <= 0
                       or summary.h_max > half_extent or summary.u_min < 0
                       or summary.inside_obstacles > 0
-                      or (self.domain is not None
-                          and self.domain.outside(np.stack([summary.lower, summary.upper])).any()))
+                      or (self.domain is not None and not self.domain.holds(lower, upper)))
         if suspicious:
             self(view(), step, t)
             raise SimulationError(f"the step report of step {step} (t = {t:.6g}) shows a fault "
                                   "the particles do not: a bug, please report it")
         if self.precision is Precision.FLOAT32:
-            resolution = float32_resolution(np.concatenate([summary.lower, summary.upper]),
-                                            summary.h_min)
+            largest = max(abs(c) for c in lower + upper)
+            resolution = float(np.spacing(np.float32(largest))) / summary.h_min
             self.resolution_max = max(self.resolution_max, resolution)
             if resolution > FLOAT32_RESOLUTION_LIMIT:
                 self(view(), step, t)

@@ -112,7 +112,8 @@ class Launcher:
             raise ValueError(f"threads must be >= 1, not {threads}")
         self.device, self.min_chunk = device, min_chunk
         self.threads = threads if wp.get_device(device).is_cpu else 1
-        #: (kernel, start, count, workers) -> (argument key, arguments, launches[worker][chunk])
+        #: (kernel, start, count, workers, site) -> (argument key, arguments,
+        #: launches[worker][chunk])
         self._recorded: dict = {}
 
     def workers(self, count: int, per_item: int = 1, min_chunk: int = 0) -> int:
@@ -121,16 +122,18 @@ class Launcher:
         return max(1, min(self.threads, count * per_item // max(min_chunk, self.min_chunk)))
 
     def __call__(self, kernel, count: int, args: list, start: int = 0, split: bool = True,
-                 per_item: int = 1, min_chunk: int = 0) -> None:
+                 per_item: int = 1, min_chunk: int = 0, site: str = "") -> None:
         """Run ``kernel`` over items [start, start + count) with ``args`` after the offset (an
         item is a particle, or a block of ``per_item`` of them), in chunks of at least
         ``min_chunk`` particles (:data:`STREAMING_CHUNK` for streaming kernels) and of the
         launcher's own minimum (:func:`pair_loop_chunk` of the dimension); ``split=False``
-        for those that always cost less than handing them to a thread."""
+        for those that always cost less than handing them to a thread. ``site`` names a call
+        that passes the kernel other arguments than its neighbour calls (a gather per field),
+        so that each keeps its own recording."""
         if count <= 0:
             return
         workers = self.workers(count, per_item, min_chunk) if split else 1
-        launches = self.recorded(kernel, count, args, start, workers, per_item, min_chunk)
+        launches = self.recorded(kernel, count, args, start, workers, per_item, min_chunk, site)
         taken = itertools.count()  # next() is atomic under the GIL
 
         def work(worker: int) -> None:
@@ -153,11 +156,14 @@ class Launcher:
             f.result()
 
     def recorded(self, kernel, count: int, args: list, start: int, workers: int,
-                 per_item: int, min_chunk: int = 0) -> list[list]:
+                 per_item: int, min_chunk: int = 0, site: str = "") -> list[list]:
         """The launches of every chunk for every worker, recorded once per argument list."""
-        site = (kernel, start, count, workers)
-        key = tuple(_arg_key(a) for a in args)
+        site = (kernel, start, count, workers, site)
         entry = self._recorded.get(site)
+        if (entry is not None and len(args) == len(entry[1])
+                and all(a is b for a, b in zip(args, entry[1]))):
+            return entry[2]  # the very same arguments (as most launches of a step pass)
+        key = tuple(_arg_key(a) for a in args)
         if entry is None or entry[0] != key:
             parts = 1 if workers == 1 else min(workers * self.CHUNKS_PER_THREAD,
                                                count * per_item
@@ -170,5 +176,7 @@ class Launcher:
                                            device=self.device, record_cmd=True)
                                  for offset, size in ranges])
             entry = (key, list(args), launches)  # the arguments kept alive: their ids stay theirs
-            self._recorded[site] = entry
+        else:  # equal numbers in new objects: keep these, so that the next call finds them
+            entry = (key, list(args), entry[2])
+        self._recorded[site] = entry
         return entry[2]

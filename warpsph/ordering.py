@@ -123,5 +123,6 @@ class MemoryOrder:
             if array.shape[0] == model.n:
                 scratch = self.scratch[f.element]
                 model.launch(gather_kernel(f.element.warp_type(model.scalar)), model.n,
-                             [array, self.index, scratch], min_chunk=STREAMING_CHUNK)
+                             [array, self.index, scratch], min_chunk=STREAMING_CHUNK,
+                             site=f.name)
                 wp.copy(array, scratch)

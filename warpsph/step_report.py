@@ -82,6 +82,12 @@ class StepReport:
         self.blocks = max(1, math.ceil(model.n / BLOCK))
         self.partials = wp.empty(self.blocks, dtype=Totals, device=dev)
         self.record = wp.empty(1, dtype=Report, device=dev)
+        # the record as plain bytes, read with one small .numpy() and viewed as the
+        # record's NumPy dtype, made once (a struct array's .numpy() builds its dtype anew:
+        # 80-200 us a step on the CPU, against 3 us)
+        self._record_bytes = wp.array(ptr=self.record.ptr, dtype=wp.uint8, device=dev,
+                                      shape=(wp.types.type_size_in_bytes(Report),))
+        self._record_dtype = self.record.numpy().dtype
         self.clock = wp.zeros(len(CLOCK), dtype=wp.float64, device=dev)
         self.dt = scheme.leapfrog.dt  # the time steps the step's kernels read
         self.newton_failed = scheme.newton_failed
@@ -137,7 +143,7 @@ class StepReport:
 
     def read(self) -> Summary:
         """The record, copied to the host (the step's one transfer) and decoded."""
-        array = self.record.numpy()
+        array = self._record_bytes.numpy().view(self._record_dtype)
         r = dict(zip(array.dtype.names, array.tolist()[0]))  # plain Python values, at once
         tot = dict(zip(array.dtype["totals"].names, r["totals"]))
         code = r["criterion"]

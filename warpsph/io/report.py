@@ -17,12 +17,16 @@ class CsvTable:
     def __init__(self, header: list[str], digits: int):
         self.header, self.digits = list(header), digits
         self.lines: list[str] = []
+        self._float = f"{{:.{digits}g}}".format
+        self._buffer = io.StringIO()
+        self._writer = csv.writer(self._buffer)  # one writer for every row
 
     def append(self, values) -> None:
-        out = io.StringIO()
-        csv.writer(out).writerow([f"{v:.{self.digits}g}" if isinstance(v, float) else v
-                                  for v in values])
-        self.lines.append(out.getvalue())
+        buffer = self._buffer
+        buffer.seek(0)
+        buffer.truncate()
+        self._writer.writerow([self._float(v) if isinstance(v, float) else v for v in values])
+        self.lines.append(buffer.getvalue())
 
     def write(self, path: Path) -> None:
         head = io.StringIO()
