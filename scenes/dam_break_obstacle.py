@@ -65,8 +65,7 @@ class ObstacleParams(WaterNumerics):
     box_length: float = param(0.161, "box length (along the tank)", "m", gt=0.0)
     box_width: float = param(0.403, "box width (across the tank, centred)", "m", gt=0.0)
     box_height: float = param(0.161, "box height", "m", gt=0.0)
-    # H / 10; at 0.04 two particles that entered the far wall's layers fall out through the
-    # floor's at t = 1.22 s and the guard stops the run (README, "Dam break onto a box")
+    # H / 10, what the test suite affords (0.04 runs to t_end too: README, "Dam break onto a box")
     dx: float = param(0.055, "particle spacing", "m", gt=0.0)
     t_end: float = param(1.5, "end time (T = t sqrt(g/H) = 6.3 at the defaults)", "s", gt=0.0)
 

@@ -144,14 +144,18 @@ def adami_walls(x, h, kind, rho, p, c0, rho0, g, dim):
     return pw, rw, cw
 
 
-def water_forces(x, v, m, h, rho, p, c, alpha, dim, eps=0.01):
+def water_forces(x, v, m, h, rho, p, c, alpha, dim, eps=0.01, wall=None, r0=0.0, k=0.0):
     """dv_i/dt = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2 + Pi_ij) grad_i W_ij over every j (fluid
-    and walls) with Monaghan's Pi_ij without beta (Monaghan 1994, eq. 2.6; 1992, eq. 4.1); no
-    gravity. Every particle i (the walls' rows are what they would feel)."""
+    and walls) with Monaghan's Pi_ij without beta (Monaghan 1994, eq. 2.6; 1992, eq. 4.1), plus
+    k (1 - r/r0)^2 x_ij / r from every j of the mask ``wall`` closer than r0; no gravity. Every
+    particle i (the walls' rows are what they would feel)."""
     acc = np.zeros((len(m), 3))
     for i in range(len(m)):
         d = x[i] - x
         r = np.linalg.norm(d, axis=1)
+        if wall is not None:
+            close = wall & (r > 0) & (r < r0)
+            acc[i] += np.sum((k * (1 - r[close] / r0) ** 2 / r[close])[:, None] * d[close], axis=0)
         near = (r > 0) & (r < 2 * h[i])
         dw = wendland_c2(r[near], h[i], dim)[1]
         vr = np.einsum("ij,ij->i", v[i] - v[near], d[near])
@@ -159,7 +163,7 @@ def water_forces(x, v, m, h, rho, p, c, alpha, dim, eps=0.01):
         visc = np.where(vr < 0, -alpha * 0.5 * (c[i] + c[near]) * mu / (0.5 * (rho[i] + rho[near])),
                         0.0)
         s = p[i] / rho[i] ** 2 + p[near] / rho[near] ** 2 + visc
-        acc[i] = -np.sum((m[near] * s * dw / r[near])[:, None] * d[near], axis=0)
+        acc[i] -= np.sum((m[near] * s * dw / r[near])[:, None] * d[near], axis=0)
     return acc
 
 

@@ -23,16 +23,16 @@ def water(dim, c0=C0, **changes):
     return WaterPhysics(dim=dim, height=1.0, dx=DX, **{**values, **changes})
 
 
-def water_state(dim, seed=0, **physics_changes):
+def water_state(dim, seed=0, drop=0.0, **physics_changes):
     """The water scheme on disordered fluid above a floor of wall particles, random velocities
-    and densities, the grid built."""
+    and densities, the grid built; the fluid's lowest row ``drop`` dx closer to the floor."""
     rng = np.random.default_rng(seed)
     dx = DX
     n_side = 8
     axes = [np.arange(n_side) * dx] * dim
     fluid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, dim)
     fluid += rng.uniform(-0.2, 0.2, fluid.shape) * dx
-    fluid[:, dim - 1] += 0.5 * dx
+    fluid[:, dim - 1] += 0.5 * dx - drop * dx * (fluid[:, dim - 1] < 0.5 * dx)
     floor_axes = [np.arange(-3, n_side + 3) * dx] * (dim - 1) + [np.array([-0.5, -1.5, -2.5]) * dx]
     walls = np.stack(np.meshgrid(*floor_axes, indexing="ij"), -1).reshape(-1, dim)
     x = np.zeros((len(fluid) + len(walls), 3))
@@ -125,6 +125,27 @@ def test_water_forces_match_numpy_and_add_gravity():
     np.testing.assert_allclose(got, expected[:model.n_fluid], rtol=1e-10,
                                atol=1e-12 * np.abs(expected).max())
     assert not state.accel.numpy()[model.n_fluid:].any()  # walls do not move
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_walls_repel_fluid_closer_than_r0(dim):
+    """The fluid's lowest row brought within 0.45-0.85 dx of the floor's wall particles (the
+    repulsion's range is 0.8 dx): the walls' repulsion on top of the pressure and viscous
+    forces, against the O(N^2) sums."""
+    model, scheme, state, ic = water_state(dim, seed=7, drop=0.35, alpha=0.5)
+    for stage in ("eos", "walls", "fluid"):
+        scheme.stage(stage)(state)
+    rho, p, c = (getattr(state, f).numpy() for f in ("rho_pred", "pressure", "sound_speed"))
+    r0, k = scheme.physics.repulsion
+    wall = ic.kind != 0
+    args = (ic.x, ic.v, ic.m, ic.h, rho, p, c, 0.5, dim)
+    expected = reference.water_forces(*args, wall=wall, r0=r0, k=k)[:model.n_fluid]
+    without = reference.water_forces(*args)[:model.n_fluid]
+    felt = np.linalg.norm(expected - without, axis=1) > 0
+    assert 0 < felt.sum() < model.n_fluid  # some particles are within r0, not all
+    assert (expected - without)[felt, dim - 1].min() > 0  # away from the floor
+    got = state.accel.numpy()[:model.n_fluid] - np.array(scheme.physics.gravity)
+    np.testing.assert_allclose(got, expected, rtol=1e-10, atol=1e-12 * np.abs(expected).max())
 
 
 def test_water_time_step_criteria():

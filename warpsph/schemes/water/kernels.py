@@ -9,7 +9,8 @@
 - The fluid's pass, over all neighbours: continuity with delta-SPH (:mod:`.terms`; the
   diffusion between fluid pairs) and the symmetric pressure force with Monaghan's viscosity
   without beta (Monaghan 1994, eq. 2.6), plus gravity, in one loop (they read the same
-  predicted state). P / rho^2 is stored per particle by the EOS and the walls, once.
+  predicted state), plus the walls' short repulsion (:mod:`.terms`) from wall particles
+  closer than r0 < dx. P / rho^2 is stored per particle by the EOS and the walls, once.
 The fluid is stored first and launched over [0, n_fluid), the walls after it.
 """
 
@@ -45,6 +46,8 @@ def water_struct(T):
         epsilon: T  # softening of mu_ij, 0.01
         soft2: T  # 0.01 h^2, the softening of the delta-SPH term
         rho0_over_b: T  # rho0 / B
+        r0: T  # range of the walls' repulsion (0: none)
+        k_wall: T  # its strength K
 
     return WaterParams
 
@@ -172,6 +175,9 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
                                                  params.alpha, zero)
             s = water.symmetric_pressure(me.a, p.pressure_term[j], dw) + visc * dw
             acc.accel = acc.accel - dx * (m_j * s * inv_r)
+            if r < params.r0 and p.kind[j] != 0:
+                acc.accel = acc.accel + dx * (water.wall_repulsion(r, params.r0, params.k_wall)
+                                              * inv_r)
         return acc
 
     loop = neighbour_loop(fluid_pair, Particles, Params, FluidSelf, FluidSums, T, iterator)

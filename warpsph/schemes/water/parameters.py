@@ -26,6 +26,11 @@ class WaterNumerics:
     wall_viscosity: bool = param(True, "the artificial viscosity also between fluid and wall "
                                  "particles: a no-slip friction of nu = alpha h c0 / (2 (d + 2)) "
                                  "(off: free-slip walls)")
+    wall_repulsion: float = param(0.8, "range r0 of the walls' short repulsion, in units of dx "
+                                  "(0: none): a = K (1 - r/r0)^2 from each wall particle closer "
+                                  "than r0, for splashes whose pressure, and so the Adami wall "
+                                  "pressure, is zero", ge=0.0, lt=1.0)
+    wall_stiffness: float = param(4.0, "K of that repulsion, in units of c0^2 / r0", gt=0.0)
     delta: float = param(0.1, "delta-SPH density diffusion coefficient", ge=0.0, le=1.0)
     c0_factor: float = param(10.0, "c0 = c0_factor sqrt(2 g H), H the water height", gt=1.0)
     cfl: float = param(0.25, "Courant factor on h / (c0 + max |v|) (stable below ~0.4)", gt=0.0,
@@ -69,6 +74,12 @@ class WaterPhysics(WaterNumerics):
     def tait_b(self) -> float:
         """B of the Tait equation P = B ((rho/rho0)^7 - 1): c0^2 rho0 / 7."""
         return self.c0**2 * self.rho0 / 7.0
+
+    @property
+    def repulsion(self) -> tuple[float, float]:
+        """(r0, K) of the walls' repulsion (see :func:`..water.terms.water_terms`)."""
+        r0 = self.wall_repulsion * self.dx
+        return r0, (self.wall_stiffness * self.c0**2 / r0 if r0 > 0 else 0.0)
 
     @property
     def h(self) -> float:

@@ -26,7 +26,9 @@ class WaterScheme(Scheme):
         momentum=False, energy="dissipated",
         note="gravity and the walls act on the fluid, so its momentum is not conserved and is "
              "not reported; the total energy (kinetic + elastic + potential) falls through the "
-             "viscosity and must never rise")
+             "viscosity and must never rise (the walls' short repulsion is conservative; its "
+             "potential, nonzero only while a fluid particle is within r0 of a wall particle, "
+             "is not in E)")
     criteria = CRITERIA
 
     def __init__(self, physics: WaterPhysics, model: Model):

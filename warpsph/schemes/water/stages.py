@@ -17,6 +17,8 @@ def water_params(model: Model, physics: WaterPhysics):
     p.delta, p.h = T(physics.delta), T(physics.h)
     p.alpha, p.epsilon = T(physics.alpha), T(0.01)
     p.soft2, p.rho0_over_b = T(0.01 * physics.h**2), T(physics.rho0 / physics.tait_b)
+    r0, k = physics.repulsion
+    p.r0, p.k_wall = T(r0), T(k)
     return p
 
 
@@ -86,9 +88,11 @@ class FluidPass(_NeighbourStage):
                      if ph.delta > 0 else "")
         g = tuple(float(c) for c in ph.gravity)
         walls = "with the walls too (no-slip)" if ph.wall_viscosity else "between fluid particles"
+        repulsion = (f", the walls' repulsion K (1 - r/r0)^2 within r0 = {ph.wall_repulsion:g} dx "
+                     f"(K = {ph.wall_stiffness:g} c0^2 / r0)" if ph.wall_repulsion > 0 else "")
         return (f"continuity equation D rho/Dt{diffusion}; symmetric pressure force, Monaghan "
-                f"viscosity alpha = {ph.alpha:g} (no beta) {walls}, gravity g = {g}; one loop, "
-                "fixed h")
+                f"viscosity alpha = {ph.alpha:g} (no beta) {walls}, gravity g = {g}{repulsion}; "
+                "one loop, fixed h")
 
     def __call__(self, p) -> None:
         self.model.launch(self.kernel, self.model.n_moving, [self.search.struct, p, self.params])
