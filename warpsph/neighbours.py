@@ -123,6 +123,7 @@ class NeighbourSearch:
         self.struct.capacity = 0
         self.struct.skin = 0.0
         self.stale = True
+        self.resuming = False  # the next build over x_build (a restart: where the run built)
         self.builds = 0
         #: list mode with fixed particles: a grid over the moving ones, which the fixed rows
         #: query (most candidates of a wall are walls: in 3-D they were 3/4 of the build)
@@ -145,6 +146,13 @@ class NeighbourSearch:
 
     def invalidate(self) -> None:
         self.stale = True
+
+    def resume(self) -> None:
+        """After a restart from a step whose list was still valid: build it over the restored
+        ``x_build``, where the run that wrote the snapshot had built it, so that the
+        displacements since the build, and so the rebuilds and the sorts they time, are the
+        run's (bit-identical restarts)."""
+        self.stale = self.resuming = True
 
     def _replace(self, **changes) -> None:
         """A new struct with ``changes``: the launches recorded with the old one are not
@@ -171,29 +179,39 @@ class NeighbourSearch:
             return
         if not self.stale:
             return
+        x = p.x_build if self.resuming else p.x
         grid, T = self.grid, self.grid.scalar
-        grid.build(p.x)
+        grid.build(x)
         if self.struct.grid != grid.id:
             self._replace(grid=grid.id)
         radius = T(self.radius + self.skin)
         rows = [(grid, 0, self.n_moving)]  # each range of rows with the grid it queries
         if self.moving_grid is not None:
             self.moving_grid.follow(grid)
-            self.moving_grid.build(p.x[:self.n_moving])
+            self.moving_grid.build(x[:self.n_moving])
             rows.append((self.moving_grid, self.n_moving, self.n - self.n_moving))
         for g, start, count in rows:
-            launch(self.count_kernel, count, [g.id, p.x, self.n_moving, radius, self.counts],
+            launch(self.count_kernel, count, [g.id, x, self.n_moving, radius, self.counts],
                    start=start)
         wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)
         if self.struct.capacity == 0:  # the first build: its size, read once
             self.reserve(int(self.struct.start.numpy()[self.n]))
         for g, start, count in rows:
             launch(self.fill_kernel, count,
-                   [g.id, p.x, self.n_moving, radius, self.struct.start, self.struct.capacity,
+                   [g.id, x, self.n_moving, radius, self.struct.start, self.struct.capacity,
                     self.struct.index], start=start)
-        wp.copy(p.x_build, p.x)  # the particles' field, for the step report's displacement
-        self.stale = False
+        if not self.resuming:
+            wp.copy(p.x_build, p.x)  # the particles' field, for the step report's displacement
+        self.stale = self.resuming = False
         self.builds += 1
+
+    def rebuild_due(self, summary) -> bool | None:
+        """With a list: whether the step report makes the next step rebuild it (a sort or a new
+        grid aside); None in grid mode (every step builds)."""
+        if self.mode != "list":
+            return None
+        return (summary.list_entries > self.struct.capacity
+                or self.due(summary.displacement, summary.speed_max, summary.dt_next))
 
     def after_step(self, summary, sorted_: bool, grid_changed: bool) -> None:
         """Decide from the step report whether the next step needs a new list: a list too

@@ -99,8 +99,14 @@ class MemoryOrder:
         else:
             self.kernels = []
 
-    def due(self, step: int) -> bool:
-        return bool(self.every) and step % self.every == 0
+    def due(self, step: int, last: int, rebuilding: bool | None) -> bool:
+        """Whether to sort after ``step`` (the last sort after step ``last``): ``every`` steps
+        apart; with a Verlet list (``rebuilding`` not None), at the first of its rebuilds that
+        far apart, as a sort invalidates the list (a rebuild forced every ``every`` steps cost
+        more than the order gained: 609 of the main job's 991 builds)."""
+        if not self.every or step - last < self.every:
+            return False
+        return True if rebuilding is None else rebuilding
 
     def sort(self, p, lower, upper) -> None:
         """Sort by cell of the particles in the box [lower, upper] (every particle's, from the

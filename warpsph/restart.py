@@ -36,6 +36,8 @@ class RunCounters:
     limiters: dict[str, int] = field(default_factory=dict)
     probe_rows: list[dict] = field(default_factory=list)  # every step (probes.csv)
     grid_cell: float = 0.0  # the neighbour grid's cell edge (it decides the neighbours' order)
+    last_sort: int = 0  # the step of the last sort by cell (it decides the next one)
+    list_valid: bool = False  # the Verlet list built at x_build serves the next step
 
 
 def restart_group(memory: dict[str, np.ndarray], names: tuple[str, ...], counters: RunCounters,
@@ -50,7 +52,8 @@ def restart_group(memory: dict[str, np.ndarray], names: tuple[str, ...], counter
 
     group = {f"field_{name}": memory[name] for name in names}
     group.update(Step=counters.step, Time=counters.t, NextOutput=counters.next_output,
-                 GridCell=counters.grid_cell,
+                 GridCell=counters.grid_cell, LastSort=counters.last_sort,
+                 ListValid=int(counters.list_valid),
                  Fields=json.dumps(list(names)), Run=json.dumps(run),
                  FirstDiagnostics=json.dumps(astuple(counters.first_diagnostics)),
                  Limiters=json.dumps(counters.limiters), ProbeColumns=json.dumps(columns),
@@ -97,7 +100,8 @@ def read_restart(path: Path, scene: str, n: int, names: tuple[str, ...], dtype: 
 
     counters = RunCounters(
         step=int(attrs["Step"]), t=float(attrs["Time"]), next_output=int(attrs["NextOutput"]),
-        grid_cell=float(attrs["GridCell"]),
+        grid_cell=float(attrs["GridCell"]), last_sort=int(attrs["LastSort"]),
+        list_valid=bool(attrs["ListValid"]),
         first_diagnostics=DiagnosticsRow(*json.loads(attrs["FirstDiagnostics"])),
         limiters=dict(json.loads(attrs["Limiters"])), probe_rows=rows(extra["Probes"]))
     return {name: extra[f"field_{name}"] for name in names}, counters

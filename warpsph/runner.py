@@ -171,6 +171,8 @@ class Simulation:
                                              self.scheme.restart_fields(), self.model.numpy_dtype,
                                              self.run_identity)
         restore(self.particles, values)
+        if self.counters.list_valid:
+            self.scheme.neighbours.resume()
         self.diagnostics.record(self.counters.first_diagnostics)
         self.resumed = True
 
@@ -221,6 +223,7 @@ class Simulation:
         path.parent.mkdir(parents=True, exist_ok=True)
         c = self.counters
         c.first_diagnostics = self.diagnostics.rows[0]
+        c.list_valid = self.scheme.neighbours.mode == "list" and not self.scheme.neighbours.stale
         restart = restart_group(self.scheme.memory(self.particles), self.scheme.restart_fields(), c,
                                 self.run_identity)
         write_snapshot(path, self.view_by_id(), time=c.t, step=c.step, dim=self.model.dim,
@@ -295,9 +298,11 @@ class Simulation:
                     limiters[limiter] += 1
                     c.limiters = dict(limiters)
                     self.check(summary, c.step)
-                    resorted = output or self.order.due(c.step)
+                    resorted = output or self.order.due(c.step, c.last_sort,
+                                                        scheme.neighbours.rebuild_due(summary))
                     if resorted:
                         self.order.sort(p, summary.all_lower, summary.all_upper)
+                        c.last_sort = c.step
                         scheme.neighbours.invalidate()  # a list's indices moved
                     if output:
                         c.next_output += 1

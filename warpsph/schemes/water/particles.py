@@ -16,5 +16,7 @@ FIELDS = (
     scalar("drho_dt", "D rho / Dt of the last force evaluation", restart=True),
     vector("v_pred", "velocity predicted to the force evaluation"),
     scalar("rho_pred", "density predicted to the force evaluation (fluid), wall density"),
-    vector("x_build", "positions at the last neighbour-list build (a Verlet list only)"),
+    vector("x_build", "positions at the last neighbour-list build (a Verlet list only; a restart "
+           "rebuilds its list there, so that it decides its rebuilds as the run did)",
+           restart=True),
 )
