@@ -152,43 +152,47 @@ def report_kernels(fold, time_step, Particles, Params, T):
                 partials: wp.array(dtype=Totals)):
         b = wp.tid() + offset
         acc = start
-        for i in range(b * BLOCK, wp.min((b + 1) * BLOCK, n)):
+        first, stop = b * BLOCK, wp.min((b + 1) * BLOCK, n)
+        for i in range(first, stop):
             x = wp.vec3d(p.x[i])
             acc.all_lower = wp.min(acc.all_lower, x)
             acc.all_upper = wp.max(acc.all_upper, x)
-            if i < n_moving:
-                m = wp.float64(p.m[i])
-                v = wp.vec3d(p.v[i])
-                rho = wp.float64(p.rho[i])
-                acc.mass += m
-                acc.momentum += m * v
-                speed = wp.length(v)
-                acc.momentum_abs += m * speed
-                acc.speed = wp.max(acc.speed, speed)
-                acc.kinetic += wp.float64(0.5) * m * wp.dot(v, v)
-                acc.rho_min = wp.min(acc.rho_min, rho)
-                acc.rho_max = wp.max(acc.rho_max, rho)
-                acc.lower = wp.min(acc.lower, x)
-                acc.upper = wp.max(acc.upper, x)
-                acc.finite *= finite3(x) * finite3(v) * int(wp.isfinite(rho)) * int(
-                    wp.isfinite(p.pressure[i]))
-                for k in range(n_probes):
-                    spec = probes[k]
-                    off = wp.cw_mul(x - spec.near, spec.near_mask)
-                    near = spec.near_radius <= wp.float64(0.0) or (
-                        wp.dot(off, off) < spec.near_radius * spec.near_radius)
-                    if near and (spec.below_axis < 0 or x[spec.below_axis] < spec.below):
-                        q = wp.length(v)
-                        if spec.axis >= 0:
-                            q = x[spec.axis]
-                        acc.probes[k] = wp.max(acc.probes[k], q)
-                for k in range(n_obstacles):
-                    lo = obstacles[2 * k]
-                    hi = obstacles[2 * k + 1]
-                    if x[0] > lo[0] and x[1] > lo[1] and x[2] > lo[2] and x[0] < hi[0] and (
-                            x[1] < hi[1] and x[2] < hi[2]):
-                        acc.inside += 1
-                acc = fold(p, params, i, acc)
+        # the fluid in a loop of its own: no branch around the update of the whole struct (a
+        # branch makes the compiled code select all of it for every particle)
+        for i in range(first, wp.min(stop, n_moving)):
+            x = wp.vec3d(p.x[i])
+            m = wp.float64(p.m[i])
+            v = wp.vec3d(p.v[i])
+            rho = wp.float64(p.rho[i])
+            acc.mass += m
+            acc.momentum += m * v
+            speed = wp.length(v)
+            acc.momentum_abs += m * speed
+            acc.speed = wp.max(acc.speed, speed)
+            acc.kinetic += wp.float64(0.5) * m * wp.dot(v, v)
+            acc.rho_min = wp.min(acc.rho_min, rho)
+            acc.rho_max = wp.max(acc.rho_max, rho)
+            acc.lower = wp.min(acc.lower, x)
+            acc.upper = wp.max(acc.upper, x)
+            acc.finite *= finite3(x) * finite3(v) * int(wp.isfinite(rho)) * int(
+                wp.isfinite(p.pressure[i]))
+            for k in range(n_probes):
+                spec = probes[k]
+                off = wp.cw_mul(x - spec.near, spec.near_mask)
+                near = spec.near_radius <= wp.float64(0.0) or (
+                    wp.dot(off, off) < spec.near_radius * spec.near_radius)
+                if near and (spec.below_axis < 0 or x[spec.below_axis] < spec.below):
+                    q = wp.length(v)
+                    if spec.axis >= 0:
+                        q = x[spec.axis]
+                    acc.probes[k] = wp.max(acc.probes[k], q)
+            for k in range(n_obstacles):
+                lo = obstacles[2 * k]
+                hi = obstacles[2 * k + 1]
+                if x[0] > lo[0] and x[1] > lo[1] and x[2] > lo[2] and x[0] < hi[0] and (
+                        x[1] < hi[1] and x[2] < hi[2]):
+                    acc.inside += 1
+            acc = fold(p, params, i, acc)
         partials[b] = acc
 
     @wp.kernel(enable_backward=False)
