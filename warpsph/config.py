@@ -50,7 +50,7 @@ class RunOptions:
     outputs: int = 20
     quiet: bool = False
     threads: int | None = None  # CPU threads per launch; None: every core available
-    reorder_every: int = 10  # sort the particles by grid cell every K steps; 0: never
+    reorder_every: int = 10  # sort by grid cell every K steps (a list: its next rebuild); 0: never
 
 
 def param(default: Any, doc: str, unit: str = "", *, gt: float | None = None,

@@ -3,7 +3,8 @@
 A gather kernel reads the neighbours of particle i; when consecutive particles sit in the same
 cell their neighbours overlap and stay in cache. Particles mix as a flow evolves (a dam break
 folds its front over), so the runner sorts every particle array by cell at the start, at every
-output and every ``every`` steps: 2-3x faster neighbour loops once a flow has mixed.
+output and every ``every`` steps (with a Verlet list, at its first rebuild that far apart): 2-3x
+faster neighbour loops once a flow has mixed.
 
 The order is canonical: the key is the cell of the position (a fixed edge for the whole run:
 kernel support times the median initial h; cells counted from the origin, as the hash
