@@ -100,8 +100,10 @@ def read_restart(path: Path, scene: str, n: int, names: tuple[str, ...], dtype: 
 
     counters = RunCounters(
         step=int(attrs["Step"]), t=float(attrs["Time"]), next_output=int(attrs["NextOutput"]),
-        grid_cell=float(attrs["GridCell"]), last_sort=int(attrs["LastSort"]),
-        list_valid=bool(attrs["ListValid"]),
+        grid_cell=float(attrs["GridCell"]),
+        # snapshots of earlier versions have neither: the list is rebuilt where the run is
+        last_sort=int(attrs.get("LastSort", attrs["Step"])),
+        list_valid=bool(attrs.get("ListValid", 0)),
         first_diagnostics=DiagnosticsRow(*json.loads(attrs["FirstDiagnostics"])),
         limiters=dict(json.loads(attrs["Limiters"])), probe_rows=rows(extra["Probes"]))
     return {name: extra[f"field_{name}"] for name in names}, counters
