@@ -63,8 +63,7 @@ class Guard:
             raise SimulationError(f"the step report of step {step} (t = {t:.6g}) shows a fault "
                                   "the particles do not: a bug, please report it")
         if self.precision is Precision.FLOAT32:
-            largest = max(abs(c) for c in lower + upper)
-            resolution = float(np.spacing(np.float32(largest))) / summary.h_min
+            resolution = float32_resolution(lower + upper, summary.h_min)
             self.resolution_max = max(self.resolution_max, resolution)
             if resolution > FLOAT32_RESOLUTION_LIMIT:
                 self(view(), step, t)

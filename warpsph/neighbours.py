@@ -221,9 +221,13 @@ class NeighbourSearch:
             return
         if summary.list_entries > self.struct.capacity:
             self.reserve(summary.list_entries)
-        elif sorted_ or grid_changed or self.due(summary.displacement, summary.speed_max,
-                                                 summary.dt_next):
+        elif sorted_ or grid_changed or self.rebuild_due(summary):
             self.stale = True
+
+    @property
+    def list_valid(self) -> bool:
+        """Whether a Verlet list built at x_build serves the next step (what a restart keeps)."""
+        return self.mode == "list" and not self.stale
 
     def due(self, displacement: float, speed: float, dt: float) -> bool:
         """Whether the next step needs a new list: a particle that has moved ``displacement``

@@ -223,7 +223,7 @@ class Simulation:
         path.parent.mkdir(parents=True, exist_ok=True)
         c = self.counters
         c.first_diagnostics = self.diagnostics.rows[0]
-        c.list_valid = self.scheme.neighbours.mode == "list" and not self.scheme.neighbours.stale
+        c.list_valid = self.scheme.neighbours.list_valid
         restart = restart_group(self.scheme.memory(self.particles), self.scheme.restart_fields(), c,
                                 self.run_identity)
         write_snapshot(path, self.view_by_id(), time=c.t, step=c.step, dim=self.model.dim,
