@@ -179,9 +179,13 @@ def cmd_run(args) -> int:
         wp.get_device(args.device)
     except Exception:
         raise ConfigError(f"--device {args.device}: not available on this machine") from None
+    from .parallel.comm import world
     from .runner import run_scene
 
-    out = _default_out(args.out, scene.name)
+    ranks = world()
+    out = ranks.bcast(_default_out(args.out, scene.name))
+    if not ranks.root:  # rank 0 speaks and writes for all
+        args.silent, args.render = True, False
     result = run_scene(scene, params, options, out, setup=setup, restart=args.restart,
                        overwrite=args.overwrite)
     rep = result.report
@@ -192,9 +196,10 @@ def cmd_run(args) -> int:
             if isinstance(value, float):
                 print(f"  {key:28s} {value:.6g}")
     if not result.ok:
-        print(f"warpsph: error: {result.status}", file=sys.stderr)
+        if ranks.root:
+            print(f"warpsph: error: {result.status}", file=sys.stderr)
         return EXIT_FAILED
-    if hasattr(setup.reference, "plot"):
+    if hasattr(setup.reference, "plot") and ranks.root:
         from .plot import plot_run
 
         path = plot_run(out)
@@ -277,8 +282,21 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as err:
         if "--debug" in argv and err.__cause__ is not None:
             traceback.print_exception(err.__cause__, file=sys.stderr)
-        print(f"warpsph: error: {err}", file=sys.stderr)
+        if _speaks():
+            print(f"warpsph: error: {err}", file=sys.stderr)
         return EXIT_USAGE
+
+
+def _speaks() -> bool:
+    """Whether this process reports errors: rank 0 of several (the same error on each)."""
+    from .parallel.comm import launched_size
+
+    if launched_size() == 1:
+        return True
+    for name in ("PMI_RANK", "OMPI_COMM_WORLD_RANK"):
+        if name in os.environ:
+            return os.environ[name] == "0"
+    return True
 
 
 if __name__ == "__main__":

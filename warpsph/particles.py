@@ -80,6 +80,8 @@ class Model:
     device: str
     n_fluid: int | None = None  # fluid particles come first; None: all of them
     threads: int = 1  # CPU threads each launch is split over (warpsph.launch)
+    #: one of several ranks: the particles include ghosts (warpsph.parallel)
+    ghosts: bool = False
 
     @property
     def launch(self) -> Launcher:

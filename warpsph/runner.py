@@ -25,6 +25,7 @@ import warp as wp
 from threadpoolctl import threadpool_limits
 
 from . import __version__
+from . import particles as fields_
 from .config import ConfigError, Precision, RunOptions, to_jsonable
 from .diagnostics import ENERGY_GROWTH_LIMIT, Diagnostics, DiagnosticsRow
 from .errors import SimulationError
@@ -37,7 +38,10 @@ from .io.snapshot import write_snapshot
 from .io.vtk import FrameWriter
 from .launch import available_cores
 from .ordering import MemoryOrder
+from .parallel.comm import Ranks, world
+from .parallel.domain import Domain, gather_owned, share
 from .particles import Model
+from .probes import split
 from .progress import Progress
 from .restart import RunCounters, read_restart, restart_group, restore
 from .scene import Scene, SceneSetup
@@ -97,9 +101,12 @@ def check_memory(model: Model, bytes_per_particle: int) -> None:
                           f"{have / 2**30:.1f} GiB available")
 
 
-def make_model(setup: SceneSetup, options: RunOptions) -> Model:
+def make_model(setup: SceneSetup, options: RunOptions, ranks: Ranks = Ranks()) -> Model:
+    """The model of all the particles; on several ranks, each takes an equal share of the
+    cores unless --threads says how many."""
     ic = setup.initial
-    threads = available_cores() if options.threads is None else options.threads
+    threads = (max(1, available_cores() // ranks.size) if options.threads is None
+               else options.threads)
     return Model(dim=setup.physics.dim, n=len(ic.m), precision=options.precision,
                  device=options.device, n_fluid=ic.n_fluid, threads=threads)
 
@@ -147,17 +154,30 @@ class Simulation:
         #: what a restart must match
         self.run_identity = {"parameters": to_jsonable(params), "outputs": options.outputs}
         self.out_dir = Path(out_dir)
-        self.model = make_model(setup, options)
+        self.ranks = world()
+        ic = setup.initial
+        self.n_total, self.n_fluid_total = len(ic.m), ic.n_fluid
+        self.model = make_model(setup, options, self.ranks)
         self.scheme: Scheme = build_scheme(setup.physics, self.model)
-        check_memory(self.model, self.scheme.bytes_per_particle())
-        self.particles = self.scheme.allocate(setup.initial)
         self.guard = Guard(self.model.n_moving, options.precision, setup.domain,
                            setup.obstacles)
         #: cell edge of the memory order: fixed for the run, so that the order is canonical
-        self.order = MemoryOrder(self.scheme, self.scheme.support * float(np.median(setup.initial.h)),
-                                 options.reorder_every)
-        self.report = StepReport(self.scheme, setup.probes, setup.obstacles)
-        self.graph = StepGraph(self) if wp.get_device(options.device).is_cuda else None
+        self.order_cell = self.scheme.support * float(np.median(ic.h))
+        self.domain: Domain | None = None
+        if self.ranks.parallel:  # this rank's share and halo (warpsph.parallel)
+            self.whole_model = self.model
+            self.domain = Domain(self.ranks, self.model.dim, self.scheme.support)
+            x = ic.x.astype(self.model.numpy_dtype)
+            h = ic.h.astype(self.model.numpy_dtype)
+            self.distribute_all(self.scheme.initial_fields(ic), self.scheme.grid.cell_size(h),
+                                x.min(axis=0), x.max(axis=0), float(h.max()))
+        else:
+            check_memory(self.model, self.scheme.bytes_per_particle())
+            self.particles = self.scheme.allocate(ic)
+            self.order = MemoryOrder(self.scheme, self.order_cell, options.reorder_every)
+            self.report = StepReport(self.scheme, setup.probes, setup.obstacles)
+        cuda = wp.get_device(options.device).is_cuda
+        self.graph = StepGraph(self) if cuda and not self.ranks.parallel else None
         self.frames = FrameWriter(self.out_dir)
         self.diagnostics = Diagnostics(self.out_dir / "diagnostics.csv", self.scheme.conservation)
         self.snapshots_dir = self.out_dir / "snapshots"
@@ -165,14 +185,83 @@ class Simulation:
         self.probe_table: CsvTable | None = None
         self.resumed = False
 
+    # -- several ranks ------------------------------------------------------------------------
+    def distribute_all(self, fields: dict[str, np.ndarray], cell: float, lower, upper,
+                       h_max: float, list_valid: bool = False) -> None:
+        """Every particle's ``fields`` (memory order, every rank holding them all: the initial
+        conditions or a snapshot) split over the ranks: each takes its share of the order,
+        then the domain moves each particle to its owner and builds the halo."""
+        part = share(self.n_total, self.ranks)
+        keys = np.arange(self.n_total, dtype=np.int64)
+        fluid = keys < self.n_fluid_total
+        local = self.domain.distribute({k: np.asarray(v)[part] for k, v in fields.items()},
+                                       keys[part], fluid[part], h_max,
+                                       int(np.count_nonzero(fluid[part])))
+        self.install(local, cell, lower, upper, list_valid)
+
+    def redistribute(self, summary: Summary) -> None:
+        """Owners by the boxes again (migration) and a new halo, from the owned particles."""
+        memory = self.scheme.memory(self.particles)
+        memory.pop("owned")
+        owned = self.owned
+        fluid = (np.arange(self.model.n) < self.model.n_moving)[owned]
+        valid = not self.ranks.any(not self.scheme.neighbours.list_valid)
+        local = self.domain.distribute({k: np.array(v[owned]) for k, v in memory.items()},
+                                       self.keys[owned], fluid, summary.h_max,
+                                       int(np.count_nonzero(fluid)))
+        self.install(local, self.scheme.grid.cell, summary.all_lower, summary.all_upper, valid)
+
+    def install(self, local, cell: float, lower, upper, list_valid: bool) -> None:
+        """This rank's particles ``local`` (warpsph.parallel.halo.Local) on the device, with a
+        scheme, memory order and step report of their count."""
+        from dataclasses import replace
+
+        model = replace(self.whole_model, n=local.n, n_fluid=local.n_fluid, ghosts=True)
+        scheme = build_scheme(self.setup.physics, model)
+        check_memory(model, scheme.bytes_per_particle())
+        values = {**local.fields, "owned": local.owned.astype(np.int32)}
+        values = {k: v for k, v in values.items() if k not in scheme.empty}
+        self.particles = fields_.allocate(scheme.struct_name, scheme.fields, model, values,
+                                          scheme.empty)
+        scheme.grid.configure(cell, lower, upper)
+        scheme.halo = local.halo
+        if list_valid:
+            scheme.neighbours.resume()
+        self.model, self.scheme = model, scheme
+        self.keys, self.owned = local.keys, local.owned
+        self.order = MemoryOrder(scheme, self.order_cell, self.options.reorder_every)
+        points = [q.point for q in split(self.setup.probes)[1]]
+        self.report = StepReport(scheme, self.setup.probes, self.setup.obstacles, self.ranks,
+                                 self.n_fluid_total, self.domain.owner_of(points))
+
+    def sort(self, lower, upper) -> None:
+        """Sort by cell (on several ranks: the halo follows, and the keys are kept)."""
+        self.order.sort(self.particles, lower, upper)
+        if self.domain is not None and self.order.every:
+            order, self.keys = self.order.last_order()
+            self.scheme.halo.permute(order)
+            self.owned = self.owned[order]
+
     def restore(self, snapshot: Path) -> None:
-        """Continue exactly from a snapshot of the same scene and parameters (warpsph.restart)."""
-        values, self.counters = read_restart(snapshot, self.scene.name, self.model.n,
-                                             self.scheme.restart_fields(), self.model.numpy_dtype,
+        """Continue exactly from a snapshot of the same scene and parameters (warpsph.restart);
+        on several ranks, whatever the rank count of the run that wrote it."""
+        model = self.whole_model if self.domain is not None else self.model
+        scheme = build_scheme(self.setup.physics, model) if self.domain is not None else self.scheme
+        values, self.counters = read_restart(snapshot, self.scene.name, self.n_total,
+                                             scheme.restart_fields(), model.numpy_dtype,
                                              self.run_identity)
-        restore(self.particles, values)
-        if self.counters.list_valid:
-            self.scheme.neighbours.resume()
+        if self.domain is not None:
+            fields = {k: np.asarray(v)[values["id"]]
+                      for k, v in scheme.initial_fields(self.setup.initial).items()}
+            fields.update(values)
+            x = values["x"]
+            self.distribute_all(fields, self.counters.grid_cell, x.min(axis=0), x.max(axis=0),
+                                float(np.max(values.get("h", self.setup.initial.h))),
+                                self.counters.list_valid)
+        else:
+            restore(self.particles, values)
+            if self.counters.list_valid:
+                self.scheme.neighbours.resume()
         self.diagnostics.record(self.counters.first_diagnostics)
         self.resumed = True
 
@@ -183,20 +272,49 @@ class Simulation:
         return self.report.read()
 
     def check(self, summary: Summary, step: int) -> None:
-        """A failed smoothing-length iteration or a guard that fires stops the run."""
+        """A failed smoothing-length iteration or a guard that fires stops the run (every rank
+        with the same message)."""
         if summary.newton_failed:
-            raise self.scheme.newton_failure(self.particles)
-        self.guard.check(summary, step, summary.t, self.view)
+            if self.domain is None:
+                raise self.scheme.newton_failure(self.particles)
+            ids = self.ranks.allgather(self.scheme.newton_failed_ids(self.particles, self.owned))
+            error = self.scheme.newton_failure(self.particles, np.concatenate(ids))
+            raise SimulationError(f"{error} on {self.ranks_named([len(i) > 0 for i in ids])}")
+        try:
+            self.guard.check(summary, step, summary.t, self.global_view)
+        except SimulationError as error:
+            named = getattr(error, "ids", None)
+            if self.domain is None or named is None:
+                raise
+            mine = np.isin(self.particles.id.numpy()[self.owned], named).any()
+            raise SimulationError(f"{error} on {self.ranks_named(self.ranks.allgather(mine))}") \
+                from None
+
+    @staticmethod
+    def ranks_named(flags: list[bool]) -> str:
+        """"rank 1", "ranks 0, 2": the ranks whose flag is set."""
+        named = [str(r) for r, flag in enumerate(flags) if flag]
+        return ("rank " if len(named) == 1 else "ranks ") + ", ".join(named)
 
     # -- state on the host --------------------------------------------------------------------
     def view(self) -> dict[str, np.ndarray]:
         """The scheme's host view in memory order."""
         return self.scheme.host(self.particles)
 
-    def view_by_id(self) -> dict[str, np.ndarray]:
+    def view_by_id(self, everywhere: bool = False) -> dict[str, np.ndarray] | None:
+        """The host view of every particle in id order; on several ranks, the owned particles
+        of every rank gathered on rank 0 (None elsewhere) or, with ``everywhere``, on all."""
         view = self.view()
+        if self.domain is not None:
+            view.pop("owned", None)
+            return gather_owned(self.ranks, view, self.owned, "id", everywhere)
         by_id = np.argsort(view["id"])
         return {name: values[by_id] for name, values in view.items()}
+
+    def global_view(self) -> dict[str, np.ndarray]:
+        """Every particle's host view on every rank (the guard's, to name particles): memory
+        order on one rank, id order on several."""
+        return self.view() if self.domain is None else self.view_by_id(everywhere=True)
 
     # -- bookkeeping of one step --------------------------------------------------------------
     def record(self, summary: Summary, step: int, dt: float, limiter: str, output: bool) -> None:
@@ -220,22 +338,38 @@ class Simulation:
             self.probe_table.append(probe.values())
 
     def write_snapshot(self, path: Path) -> None:
-        path.parent.mkdir(parents=True, exist_ok=True)
+        """Rank 0 writes it (every particle: the ranks' owned ones gathered, the restart fields
+        in the memory order of one rank)."""
         c = self.counters
         c.first_diagnostics = self.diagnostics.rows[0]
         c.list_valid = self.scheme.neighbours.list_valid
-        restart = restart_group(self.scheme.memory(self.particles), self.scheme.restart_fields(), c,
-                                self.run_identity)
-        write_snapshot(path, self.view_by_id(), time=c.t, step=c.step, dim=self.model.dim,
+        memory = self.scheme.memory(self.particles)
+        view = self.view_by_id()
+        if self.domain is not None:
+            c.list_valid = not self.ranks.any(not c.list_valid)
+            memory = {k: v for k, v in memory.items() if k != "owned"}
+            memory = gather_owned(self.ranks, {**memory, "_key": self.keys}, self.owned, "_key")
+        if not self.ranks.root:
+            return
+        path.parent.mkdir(parents=True, exist_ok=True)
+        restart = restart_group(memory, self.scheme.restart_fields(), c, self.run_identity)
+        write_snapshot(path, view, time=c.t, step=c.step, dim=self.model.dim,
                        scene=self.scene.name, support=self.scheme.support,
                        kernel=self.setup.physics.smoothing.value, units=self.scene.units,
                        restart=restart)
 
     def write_output(self, index: int) -> None:
-        """Frame and snapshot ``index`` of the current (refreshed) state."""
+        """Frame and snapshot ``index`` of the current (refreshed) state (rank 0 writes)."""
         view = self.view_by_id()
-        self.frames.write(index, self.counters.t, view["x"], self.scheme.frame_fields(view))
+        if self.ranks.root:
+            self.frames.write(index, self.counters.t, view["x"], self.scheme.frame_fields(view))
         self.write_snapshot(self.snapshots_dir / f"snapshot_{index:05d}.h5")
+        self.flush()
+
+    def flush(self) -> None:
+        """The diagnostics and probe tables to disk (rank 0)."""
+        if not self.ranks.root:
+            return
         self.diagnostics.flush()
         if self.probe_table is not None:
             self.probe_table.write(self.out_dir / "probes.csv")
@@ -260,7 +394,8 @@ class Simulation:
         failure_step = None
         setup_time = compile_time = float("nan")
         step_start = None
-        progress = Progress(self.options.quiet, t_end, t_start=c.t)
+        quiet = self.options.quiet or not self.ranks.root
+        progress = Progress(quiet, t_end, t_start=c.t)
         # --threads N means N busy threads: NumPy's BLAS must not start its own on the host
         with StopRequest() as stop, threadpool_limits(limits=1):
             try:
@@ -269,7 +404,7 @@ class Simulation:
                 compile_time = time.perf_counter() - compile_start
                 if not self.resumed:
                     x = self.setup.initial.x.astype(self.model.numpy_dtype)
-                    self.order.sort(p, x.min(axis=0), x.max(axis=0))
+                    self.sort(x.min(axis=0), x.max(axis=0))
                     scheme.start(p)
                     self.report.set_clock(0.0, times[1])
                     summary = self.summarize()
@@ -286,9 +421,10 @@ class Simulation:
                     scheme.neighbours.invalidate()
                 c.grid_cell = grid.cell
                 setup_time = time.perf_counter() - wall_start
-                progress = Progress(self.options.quiet, t_end, t_start=c.t)
+                progress = Progress(quiet, t_end, t_start=c.t)
                 step_start = time.perf_counter()
-                while c.next_output < len(times) and not stop.requested:
+                stopping = self.ranks.any(stop.requested)
+                while c.next_output < len(times) and not stopping:
                     dt, limiter, output = summary.dt_next, summary.limiter_next, summary.landing
                     if not (dt > 0 and math.isfinite(dt)):
                         raise SimulationError(f"time step {dt} at step {c.step} (t = {c.t:.6g})")
@@ -298,10 +434,10 @@ class Simulation:
                     limiters[limiter] += 1
                     c.limiters = dict(limiters)
                     self.check(summary, c.step)
-                    resorted = output or self.order.due(c.step, c.last_sort,
-                                                        scheme.neighbours.rebuild_due(summary))
+                    resorted = output or self.ranks.any(self.order.due(
+                        c.step, c.last_sort, scheme.neighbours.rebuild_due(summary)))
                     if resorted:
-                        self.order.sort(p, summary.all_lower, summary.all_upper)
+                        self.sort(summary.all_lower, summary.all_upper)
                         c.last_sort = c.step
                         scheme.neighbours.invalidate()  # a list's indices moved
                     if output:
@@ -319,17 +455,25 @@ class Simulation:
                     c.grid_cell = grid.cell
                     if output:
                         self.write_output(c.next_output - 1)
-                if stop.requested and c.next_output < len(times):
+                    if self.domain is not None and c.next_output < len(times):
+                        self.domain.advanced(dt, summary.speed_max)
+                        if self.domain.due(summary.h_max, summary.dt_next, summary.speed_max):
+                            self.redistribute(summary)
+                            scheme, p, grid = self.scheme, self.particles, self.scheme.grid
+                            self.report.set_clock(c.t, times[c.next_output])
+                            summary = self.summarize()
+                    stopping = self.ranks.any(stop.requested)
+                if stopping and c.next_output < len(times):
                     status = f"interrupted at step {c.step} (t = {c.t:.6g})"
                     if step_start is not None:  # a whole step: continue from here exactly
                         self.write_snapshot(self.snapshots_dir / f"interrupted_step_{c.step:07d}.h5")
-                    self.diagnostics.flush()
+                    self.flush()
                 stepping_time = time.perf_counter() - (step_start or wall_start)
             except SimulationError as err:
                 status = f"failed: {err}"
                 failure_step = c.step
                 stepping_time = time.perf_counter() - (step_start or wall_start)
-                self.diagnostics.flush()
+                self.flush()
             except KeyboardInterrupt:  # a second Ctrl-C: stop now, keep the last whole snapshot
                 status = f"interrupted at step {c.step} (t = {c.t:.6g})"
                 stepping_time = time.perf_counter() - (step_start or wall_start)
@@ -353,11 +497,13 @@ class Simulation:
         c = self.counters
         errors = {}
         if status == "completed" and self.setup.reference is not None:
-            errors = self.setup.reference.errors(self.view_by_id(), c.t, c.probe_rows)
+            view = self.view_by_id()
+            if self.ranks.root:
+                errors = self.setup.reference.errors(view, c.t, c.probe_rows)
         report = {
             "scene": self.scene.name,
             "status": status,
-            "n_particles": self.model.n,
+            "n_particles": self.n_total,
             "dimension": self.model.dim,
             "precision": self.options.precision.value,
             "device": self.model.device,
@@ -378,8 +524,27 @@ class Simulation:
             report["float32_resolution_max"] = self.guard.resolution_max
         if failure_step is not None:
             report["failed_at_step"] = failure_step
-        write_json(self.out_dir / "report.json", to_jsonable(report))
+        report.update(self.ranks_report(stepping_time))
+        if self.ranks.root:
+            write_json(self.out_dir / "report.json", to_jsonable(report))
         return report
+
+    def ranks_report(self, stepping_time: float) -> dict:
+        """The rank count and, on several, each rank's owned and ghost particles (at the end),
+        its time in the halo's exchanges and the report's reductions, and its redistributions."""
+        if self.domain is None:
+            return {"ranks": 1}
+        halo = self.scheme.halo
+        mine = {"owned": int(np.count_nonzero(self.owned)), "ghosts": halo.ghosts,
+                "communication_s": self.ranks.seconds, "stepping_s": stepping_time}
+        rows = self.ranks.allgather(mine)
+        return {"ranks": self.ranks.size, "rank_particles": [r["owned"] for r in rows],
+                "rank_ghosts": [r["ghosts"] for r in rows],
+                "rank_communication_share": [r["communication_s"] / max(r["stepping_s"], 1e-12)
+                                             for r in rows],
+                "redistributions": self.domain.redistributions,
+                "rebalances": self.domain.rebalances,
+                "threads_per_rank": self.model.threads}
 
 
 def write_config(out_dir: Path, scene: Scene, params, setup: SceneSetup, options: RunOptions,
@@ -414,6 +579,15 @@ def run_scene(scene: Scene, params, options: RunOptions, out_dir: Path,
     sim = Simulation(scene, params, setup, options, out_dir)
     if restart is not None:  # a bad snapshot is an input error: before anything is written
         sim.restore(restart)
-    prepare_output_dir(sim.out_dir, overwrite)
-    write_config(sim.out_dir, scene, params, setup, options, sim.scheme.stage_lines())
+    ranks = sim.ranks
+    refusal = None
+    if ranks.root:  # rank 0 writes every output; the others learn whether it may
+        try:
+            prepare_output_dir(sim.out_dir, overwrite)
+            write_config(sim.out_dir, scene, params, setup, options, sim.scheme.stage_lines())
+        except ConfigError as err:
+            refusal = str(err)
+    refusal = ranks.bcast(refusal)
+    if refusal is not None:
+        raise ConfigError(refusal)
     return sim.run()

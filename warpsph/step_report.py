@@ -70,9 +70,15 @@ class StepReport:
     """Owns the report's device arrays (partials, the record, the clock) and launches its
     kernels for one scheme; it writes the scheme's time steps and resets its Newton flag."""
 
-    def __init__(self, scheme, probes: tuple = (), obstacles: tuple = ()):
+    def __init__(self, scheme, probes: tuple = (), obstacles: tuple = (), ranks=None,
+                 n_moving: int | None = None, point_owners: tuple = ()):
+        """On several ranks (``ranks``, warpsph.parallel.comm), ``n_moving`` is every rank's
+        fluid and ``point_owners`` the rank whose box holds each point probe."""
         model = scheme.model
         self.model, self.scheme, self.probes = model, scheme, probes
+        self.ranks = ranks
+        self.n_moving = model.n_moving if n_moving is None else n_moving
+        self.point_owners = point_owners
         fold, time_step, Particles, Params = scheme.report_functions()
         self.params = scheme.report_params()
         self.criteria = scheme.criteria
@@ -111,6 +117,15 @@ class StepReport:
             device=dev, record_cmd=True)
         self._advance = wp.launch(self.advance_kernel, 1, inputs=[self.clock], device=dev,
                                   record_cmd=True)
+        self._global = None
+        if ranks is not None and ranks.parallel:  # the finish again, over the ranks' totals
+            self.global_totals = wp.empty(1, dtype=Totals, device=dev)
+            self._global_bytes = wp.array(ptr=self.global_totals.ptr, dtype=wp.uint8, device=dev,
+                                          shape=(wp.types.type_size_in_bytes(Totals),))
+            self._finish_global = wp.launch(self.finish, 1, inputs=[
+                self.global_totals, 1, self.start, self.params, self.newton_failed,
+                scheme.neighbours.struct.start, self.point_values, self.clock, self.dt,
+                self.record], device=dev, record_cmd=True)
 
     @property
     def kernels(self) -> list:
@@ -140,12 +155,32 @@ class StepReport:
                       self.obstacles, self.n_obstacles, self.start, self.partials],
                      per_item=BLOCK, min_chunk=STREAMING_CHUNK)
         self._finish.launch()
+        if self.ranks is not None and self.ranks.parallel:
+            self._combine_ranks()
+
+    def _combine_ranks(self) -> None:
+        """Every rank's totals combined, and the finish (the time step) run again on them; the
+        Newton flag and the point probes (each from the rank that holds its point) kept aside
+        for :meth:`read`."""
+        from .parallel.record import combine_totals
+
+        record = self._record_bytes.numpy().view(self._record_dtype).copy()
+        totals = combine_totals(self.ranks, record["totals"])
+        self._global_bytes.assign(totals.view(np.uint8))
+        self._finish_global.launch()
+        failed = self.ranks.any(bool(record["newton_failed"][0]))
+        points = self.ranks.allgather(record["points"][0].copy())
+        values = [float(points[owner][k]) for k, owner in enumerate(self.point_owners)]
+        self._global = (failed, values)
 
     def read(self) -> Summary:
         """The record, copied to the host (the step's one transfer) and decoded."""
         array = self._record_bytes.numpy().view(self._record_dtype)
         r = dict(zip(array.dtype.names, array.tolist()[0]))  # plain Python values, at once
         tot = dict(zip(array.dtype["totals"].names, r["totals"]))
+        if self._global is not None:  # several ranks
+            r["newton_failed"] = self._global[0]
+            r["points"] = self._global[1] + list(r["points"])[len(self._global[1]):]
         code = r["criterion"]
         limiter = "output" if code == OUTPUT_CRITERION else self.criteria[int(code)]
         return Summary(
@@ -156,7 +191,7 @@ class StepReport:
             momentum=tuple(tot["momentum"]), momentum_abs_sum=tot["momentum_abs"],
             kinetic_energy=tot["kinetic"], internal_energy=tot["internal"],
             potential_energy=tot["potential"], rho_min=tot["rho_min"], rho_max=tot["rho_max"],
-            h_min=tot["h_min"], h_max=tot["h_max"], h_mean=tot["h_sum"] / self.model.n_moving,
+            h_min=tot["h_min"], h_max=tot["h_max"], h_mean=tot["h_sum"] / self.n_moving,
             u_min=tot["u_min"], finite=bool(tot["finite"]),
             lower=np.array(tot["lower"]), upper=np.array(tot["upper"]),
             all_lower=np.array(tot["all_lower"]), all_upper=np.array(tot["all_upper"]),

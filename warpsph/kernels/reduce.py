@@ -15,7 +15,8 @@ one-thread fold of the partials, which also decides the next time step on the de
   time (the clock's t_out) exactly as the host did before: dt = remaining if dt >= remaining
   (1 - 1e-9), dt = remaining / 2 if dt > remaining / 2.
 
-The scheme supplies ``fold(p, params, i, acc) -> acc`` (its own fields: h, u, energies,
+The scheme supplies ``fold(p, params, i, w, acc) -> acc`` (w: the particle's weight in
+the sums, 1, or 0 for a ghost of another rank's particle) (its own fields: h, u, energies,
 criteria) and ``time_step(totals, params) -> vec2d(dt, criterion)``; everything else is here.
 """
 
@@ -164,12 +165,15 @@ def report_kernels(fold, time_step, Particles, Params, T):
             m = wp.float64(p.m[i])
             v = wp.vec3d(p.v[i])
             rho = wp.float64(p.rho[i])
-            acc.mass += m
-            acc.momentum += m * v
+            w = wp.float64(1.0)  # a ghost's copy counts in no sum (several ranks only)
+            if p.owned.shape[0] > 0:
+                w = wp.float64(p.owned[i])
+            acc.mass += w * m
+            acc.momentum += w * m * v
             speed = wp.length(v)
-            acc.momentum_abs += m * speed
+            acc.momentum_abs += w * m * speed
             acc.speed = wp.max(acc.speed, speed)
-            acc.kinetic += wp.float64(0.5) * m * wp.dot(v, v)
+            acc.kinetic += w * wp.float64(0.5) * m * wp.dot(v, v)
             acc.rho_min = wp.min(acc.rho_min, rho)
             acc.rho_max = wp.max(acc.rho_max, rho)
             acc.lower = wp.min(acc.lower, x)
@@ -191,8 +195,8 @@ def report_kernels(fold, time_step, Particles, Params, T):
                 hi = obstacles[2 * k + 1]
                 if x[0] > lo[0] and x[1] > lo[1] and x[2] > lo[2] and x[0] < hi[0] and (
                         x[1] < hi[1] and x[2] < hi[2]):
-                    acc.inside += 1
-            acc = fold(p, params, i, acc)
+                    acc.inside += int(w)
+            acc = fold(p, params, i, w, acc)
         partials[b] = acc
 
     @wp.kernel(enable_backward=False)

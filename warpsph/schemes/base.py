@@ -60,7 +60,8 @@ class Scheme:
     def __init__(self, physics, model: Model, stages: tuple, empty: frozenset[str] = frozenset()):
         self.physics, self.model = physics, model
         self.stages = stages
-        self.empty = empty  # fields this configuration never reads: allocated empty
+        #: fields this configuration never reads: allocated empty (``owned`` on one rank)
+        self.empty = empty if model.ghosts else empty | {"owned"}
         self.leapfrog = Leapfrog(model, self.integrated)
         self.support = SUPPORT[physics.smoothing]
         #: set on the device by a density iteration that failed; read and reset by the report
@@ -112,8 +113,12 @@ class Scheme:
     def point_probes(self, p, points, values) -> None:
         raise NotImplementedError(f"{type(self).__name__} has no point probes")
 
-    def newton_failure(self, p):
-        """The error of a failed smoothing-length iteration (schemes with adaptive h)."""
+    def newton_failed_ids(self, p, among=None) -> np.ndarray:
+        return np.zeros(0, dtype=np.int32)
+
+    def newton_failure(self, p, ids=None):
+        """The error of a failed smoothing-length iteration (schemes with adaptive h), naming
+        the particles ``ids`` where given (every rank's)."""
         from ..errors import SimulationError
 
         return SimulationError("smoothing-length iteration failed")
@@ -123,9 +128,20 @@ class Scheme:
         return next(s for s in self.stages if s.name == name)
 
     # -- the step -----------------------------------------------------------------------------
+    #: on several ranks, the halo whose ghosts take their owners' results after each neighbour
+    #: pass (warpsph.parallel.halo.Halo); None on one rank
+    halo = None
+
+    def run_stage(self, stage, p) -> None:
+        stage(p)
+        if self.halo is not None and getattr(stage, "writes", ()):
+            n = self.model.n
+            self.halo.update([a for a in (getattr(p, name) for name in stage.writes)
+                              if a.shape[0] == n])
+
     def derivatives(self, p) -> None:
         for stage in self.stages:
-            stage(p)
+            self.run_stage(stage, p)
 
     def start(self, p) -> None:
         """The first force evaluation, after a zero-length drift (so a and dq/dt exist)."""
@@ -145,7 +161,7 @@ class Scheme:
         self.leapfrog.predict(p, "zero")
         for stage in self.stages:
             if stage.refresh_on_output:
-                stage(p)
+                self.run_stage(stage, p)
 
     # -- description --------------------------------------------------------------------------
     @property

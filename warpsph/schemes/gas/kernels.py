@@ -181,6 +181,45 @@ def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False):
 
 
 @functools.cache
+def reach_kernel(kind: SmoothingKind, dim: int, T):
+    """Kernel: h_reach[j] = max(h_reach[j], h_i) for every j within the support of i, from the
+    final h of the density pass (on several ranks, after the ghosts' h were copied from their
+    owners: a ghost's own iteration near the halo's edge saw only part of its neighbours)."""
+    V = vector_type(T)
+    support = T(smoothing(kind, dim, T).support)
+    Particles, Params = gas_particles(T), density_struct(T)
+
+    @wp.struct
+    class ReachSelf:
+        h: T
+        reach: wp.array(dtype=T)
+
+    @wp.struct
+    class ReachSums:
+        pairs: int
+
+    @wp.func
+    def reach_pair(p: Particles, params: Params, me: ReachSelf, j: int, dx: V, r2: T,
+                   acc: ReachSums) -> ReachSums:
+        wp.atomic_max(me.reach, j, me.h)
+        acc.pairs += 1
+        return acc
+
+    loop = neighbour_loop(reach_pair, Particles, Params, ReachSelf, ReachSums, T)
+
+    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
+    def reach_of_final_h(offset: int, nb: Neighbours, p: Particles, params: Params,
+                         reach: wp.array(dtype=T)):
+        i = wp.tid() + offset
+        me = ReachSelf()
+        me.h = p.h[i]
+        me.reach = reach
+        loop(nb, p, params, me, i, p.x[i], support * me.h, ReachSums())
+
+    return reach_of_final_h
+
+
+@functools.cache
 def max_kernel(T):
     """target = max(target, source): the per-thread h_reach buffers combined."""
 

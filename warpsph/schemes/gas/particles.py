@@ -24,4 +24,6 @@ FIELDS = (
     scalar("h_reach", "largest h_j of any j whose support holds i"),
     Field("h_iterations", Element.INT, "Newton passes of the last density evaluation (-1: "
           "failed)"),
+    Field("owned", Element.INT, "1 where this rank owns the particle, 0 for a ghost (a copy of "
+          "another rank's; allocated only on several ranks)"),
 )

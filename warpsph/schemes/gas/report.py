@@ -25,14 +25,14 @@ def report_functions(T):
     Particles = gas_particles(T)
 
     @wp.func
-    def fold(p: Particles, params: GasReportParams, i: int, acc: Totals) -> Totals:
+    def fold(p: Particles, params: GasReportParams, i: int, w: wp.float64, acc: Totals) -> Totals:
         h = wp.float64(p.h[i])
         u = wp.float64(p.u[i])
         acc.h_min = wp.min(acc.h_min, h)
         acc.h_max = wp.max(acc.h_max, h)
-        acc.h_sum += h
+        acc.h_sum += w * h
         acc.u_min = wp.min(acc.u_min, u)
-        acc.internal += wp.float64(p.m[i]) * u
+        acc.internal += w * wp.float64(p.m[i]) * u
         acc.finite *= int(wp.isfinite(h)) * int(wp.isfinite(u))
         a = wp.length(wp.vec3d(p.accel[i]))
         acc.criteria[0] = wp.min(acc.criteria[0], h / wp.float64(p.v_signal[i]))

@@ -10,7 +10,7 @@ from ..stages import FindNeighbours
 from .parameters import GasPhysics
 from .particles import FIELDS
 from .report import CRITERIA, report_functions, report_params
-from .stages import AdaptiveSummationDensity, GasForces, IdealGasEOS
+from .stages import AdaptiveSummationDensity, GasForces, GhostReach, IdealGasEOS
 
 
 class GasScheme(Scheme):
@@ -26,13 +26,19 @@ class GasScheme(Scheme):
     def __init__(self, physics: GasPhysics, model: Model):
         grid = FindNeighbours(model, physics.smoothing)
         density = AdaptiveSummationDensity(model, physics, grid)
-        stages = (grid, density, IdealGasEOS(model, physics), GasForces(model, physics, grid))
+        stages = (grid, density) + ((GhostReach(model, physics, density),) if model.ghosts else ())
+        stages += (IdealGasEOS(model, physics), GasForces(model, physics, grid))
         empty = frozenset() if physics.reconstruct else frozenset({"grad_v"})
         super().__init__(physics, model, stages, empty)
         density.failed = self.newton_failed
 
-    def newton_failure(self, p):
-        return self.stage("density").failure(p)
+    def newton_failure(self, p, ids=None):
+        return self.stage("density").failure(p, ids)
+
+    def newton_failed_ids(self, p, among=None):
+        from .stages import failed_ids
+
+        return failed_ids(p, among)
 
     def report_functions(self):
         return report_functions(self.model.scalar)

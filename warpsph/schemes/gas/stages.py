@@ -10,13 +10,15 @@ from ...launch import PerWorker
 from ...particles import Model
 from ..stages import FindNeighbours
 from .kernels import (density_kernel, density_struct, eos_kernel, force_kernel, force_struct,
-                      max_kernel)
+                      max_kernel, reach_kernel)
 from .parameters import GasPhysics
 
 
 class AdaptiveSummationDensity:
     name = "density"
     refresh_on_output = True
+    #: what the pass writes that the neighbours' later passes read (a ghost's copy, on ranks)
+    writes = ("h", "rho", "omega", "div_v", "curl_v", "grad_v", "h_iterations")
 
     def __init__(self, model: Model, physics: GasPhysics, neighbours: FindNeighbours):
         self.model, self.physics, self.search = model, physics, neighbours.search
@@ -43,21 +45,54 @@ class AdaptiveSummationDensity:
 
     def __call__(self, p) -> None:
         """Densities and h; a failed iteration sets ``failed`` (the step report tells)."""
+        self._scatter(p, self.kernel, [self.failed], zero=True)
+
+    def _scatter(self, p, kernel, extra: list, zero: bool) -> None:
         reach = [p.h_reach, *self.reach_buffers]
-        for buffer in reach:
+        for buffer in reach if zero else self.reach_buffers:
             buffer.zero_()
-        self.model.launch(self.kernel, self.model.n,
-                          [self.search.struct, p, self.params, PerWorker(reach), self.failed])
+        self.model.launch(kernel, self.model.n,
+                          [self.search.struct, p, self.params, PerWorker(reach), *extra])
         for buffer in self.reach_buffers:
             self.model.launch(self.combine, self.model.n, [buffer, p.h_reach])
 
-    def failure(self, p) -> SimulationError:
-        """The error naming the particles whose iteration failed (host copies: only then)."""
-        failed = np.flatnonzero(p.h_iterations.numpy() < 0)
-        ids = np.sort(p.id.numpy()[failed])  # the smallest first, whatever the memory order
+    def failure(self, p, ids=None) -> SimulationError:
+        """The error naming the particles whose iteration failed (host copies: only then), or
+        those of ``ids`` (every rank's, on several)."""
+        if ids is None:
+            ids = failed_ids(p)
+        ids = np.sort(ids)  # the smallest first, whatever the memory order
         return SimulationError(
             f"smoothing-length iteration did not converge in {self.physics.h_max_iterations} "
-            f"passes for {failed.size} particle(s), ids {ids[:10].tolist()}")
+            f"passes for {ids.size} particle(s), ids {ids[:10].tolist()}")
+
+
+def failed_ids(p, among=None) -> np.ndarray:
+    """The ids of the particles whose last iteration failed (of the mask ``among``)."""
+    failed = p.h_iterations.numpy() < 0
+    if among is not None:
+        failed &= among
+    return p.id.numpy()[failed]
+
+
+class GhostReach:
+    """On several ranks, after the ghosts' h were copied from their owners: h_reach again from
+    every particle's final h (warpsph.parallel.halo), so that an owned particle's force pass
+    reaches every neighbour whose support holds it."""
+
+    name = "reach"
+    refresh_on_output = True
+
+    def __init__(self, model: Model, physics: GasPhysics, density: AdaptiveSummationDensity):
+        self.density = density
+        self.kernel = reach_kernel(physics.smoothing, model.dim, model.scalar)
+        self.kernels = (self.kernel,)
+
+    def describe(self) -> str:
+        return "h_reach from the final h, once the ghosts hold their owners' h (several ranks)"
+
+    def __call__(self, p) -> None:
+        self.density._scatter(p, self.kernel, [], zero=False)
 
 
 class IdealGasEOS:
@@ -82,6 +117,7 @@ class GasForces:
 
     name = "forces"
     refresh_on_output = False
+    writes = ("accel", "du_dt", "v_signal")
 
     def __init__(self, model: Model, physics: GasPhysics, neighbours: FindNeighbours):
         self.model, self.physics, self.search = model, physics, neighbours.search

@@ -19,4 +19,6 @@ FIELDS = (
     vector("x_build", "positions at the last neighbour-list build (a Verlet list only; a restart "
            "rebuilds its list there, so that it decides its rebuilds as the run did)",
            restart=True),
+    Field("owned", Element.INT, "1 where this rank owns the particle, 0 for a ghost (a copy of "
+          "another rank's; allocated only on several ranks)"),
 )

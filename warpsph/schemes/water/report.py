@@ -33,18 +33,19 @@ def report_functions(T):
     Particles = water_particles(T)
 
     @wp.func
-    def fold(p: Particles, params: WaterReportParams, i: int, acc: Totals) -> Totals:
+    def fold(p: Particles, params: WaterReportParams, i: int, w: wp.float64,
+             acc: Totals) -> Totals:
         h = params.h
         m = wp.float64(p.m[i])
         s = wp.float64(p.rho[i]) / params.rho0
         s3 = s * s * s
         e = params.tait_b / params.rho0 * ((s3 * s3 - wp.float64(1.0)) / wp.float64(6.0)
                                            + wp.float64(1.0) / s - wp.float64(1.0))
-        acc.internal += m * e
-        acc.potential -= m * wp.dot(params.gravity, wp.vec3d(p.x[i]))
+        acc.internal += w * m * e
+        acc.potential -= w * m * wp.dot(params.gravity, wp.vec3d(p.x[i]))
         acc.h_min = wp.min(acc.h_min, h)
         acc.h_max = wp.max(acc.h_max, h)
-        acc.h_sum += h
+        acc.h_sum += w * h
         acc.criteria[1] = wp.min(acc.criteria[1], h / wp.length(wp.vec3d(p.accel[i])))
         acc.criteria[2] = wp.max(acc.criteria[2], wp.length(wp.vec3d(p.v[i])))
         if p.x_build.shape[0] > 0:

@@ -54,6 +54,8 @@ class _NeighbourStage(_WaterStage):
 class AdamiWalls(_NeighbourStage):
     name = "walls"
     refresh_on_output = True
+    #: what the pass writes that the neighbours' later passes read (a ghost's copy, on ranks)
+    writes = ("pressure", "rho_pred", "pressure_term", "sound_speed")
 
     def __init__(self, model: Model, physics: WaterPhysics, neighbours: FindNeighbours):
         super().__init__(model, physics, neighbours,
@@ -75,6 +77,7 @@ class FluidPass(_NeighbourStage):
 
     name = "fluid"
     refresh_on_output = False
+    writes = ("drho_dt", "accel")
 
     def __init__(self, model: Model, physics: WaterPhysics, neighbours: FindNeighbours):
         super().__init__(model, physics, neighbours, fluid_kernel(

@@ -1,0 +1,143 @@
+"""Several ranks (issue 18): ``mpiexec -n K warpsph run`` ends bit for bit where one rank does.
+
+The tolerance is zero, and that is the design, not luck: every rank keeps the one-rank memory
+order restricted to its particles (each particle carries its key in that order), so a neighbour
+loop visits an owned particle's neighbours in the order one rank visits them and adds them in
+the same order; every per-particle kernel runs on a ghost with its owner's inputs; dt, the
+sorts and the list rebuilds are decided from the same reduced report on every rank. Only the
+float64 sums of the diagnostics (mass, momentum, energies) are added in another order: they
+agree to round-off (rtol 1e-12 on energies of order 1).
+"""
+
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from warpsph.cli import main
+
+from .test_restart import assert_same_snapshots
+
+MPIEXEC = shutil.which("mpiexec", path=str(Path(sys.executable).parent)) or shutil.which("mpiexec")
+
+CASES = {
+    "shock-tube": ["--set", "n_left=100", "--precision", "float64"],
+    "sedov": ["--set", "dim=3", "--set", "n=12", "--set", "t_end=0.004"],
+    "dam-break": ["--set", "dx=0.04", "--set", "t_end=0.06"],
+}
+OUTPUTS = 2
+
+
+def ranks_run(k: int, args: list[str], timeout: int = 600) -> subprocess.CompletedProcess:
+    """``mpiexec -n k warpsph run ...`` (each rank one thread: k ranks on k cores or fewer)."""
+    assert MPIEXEC, "mpiexec not found: pip install -e '.[test]' installs mpich"
+    return subprocess.run([MPIEXEC, "-n", str(k), sys.executable, "-m", "warpsph", "run", *args],
+                          capture_output=True, text=True, timeout=timeout,
+                          env={**os.environ, "WARPSPH_DEVICE": os.environ.get("WARPSPH_DEVICE", "cpu")})
+
+
+@pytest.fixture(scope="module")
+def one_rank(tmp_path_factory):
+    """The one-rank runs of CASES, once per module."""
+    runs = {}
+
+    def run(scene):
+        if scene not in runs:
+            out = tmp_path_factory.mktemp(f"{scene}-1")
+            assert main(["run", scene, *CASES[scene], "--outputs", str(OUTPUTS), "--silent",
+                         "--out", str(out)]) == 0
+            runs[scene] = out
+        return runs[scene]
+
+    return run
+
+
+def diagnostics(run: Path) -> list[dict]:
+    with open(run / "diagnostics.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def assert_same_run(one: Path, many: Path, k: int) -> None:
+    for index in range(OUTPUTS + 1):
+        assert_same_snapshots(one, many, f"snapshot_{index:05d}.h5")
+    r1 = json.loads((one / "report.json").read_text())
+    rk = json.loads((many / "report.json").read_text())
+    assert rk["steps"] == r1["steps"] and rk["dt_limiters"] == r1["dt_limiters"]
+    assert rk["errors"] == r1["errors"]
+    assert rk["ranks"] == k and sum(rk["rank_particles"]) == r1["n_particles"]
+    d1, dk = diagnostics(one), diagnostics(many)
+    assert len(d1) == len(dk)
+    for a, b in zip(d1, dk):
+        for key in a:
+            try:
+                expected = float(a[key])
+            except ValueError:  # the dt limiter's name
+                assert b[key] == a[key]
+                continue
+            np.testing.assert_allclose(float(b[key]), expected, rtol=1e-12, atol=1e-14,
+                                       err_msg=key)
+    if (one / "probes.csv").exists():  # maxima over the particles: no order to differ in
+        assert (many / "probes.csv").read_text() == (one / "probes.csv").read_text()
+
+
+@pytest.mark.parametrize("scene,k", [("shock-tube", 2), ("sedov", 3), ("dam-break", 2)])
+def test_ranks_end_where_one_rank_does(one_rank, tmp_path, scene, k):
+    """2 ranks, and 3 for an uneven split of the 3-D blast (boxes cut at 1/3 and 1/2)."""
+    out = tmp_path / "ranks"
+    done = ranks_run(k, [scene, *CASES[scene], "--outputs", str(OUTPUTS), "--silent",
+                         "--out", str(out)])
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == "" and done.stderr == ""
+    assert_same_run(one_rank(scene), out, k)
+    report = json.loads((out / "report.json").read_text())
+    assert all(n > 0 for n in report["rank_particles"]) and report["redistributions"] >= 1
+
+
+def test_restart_on_two_ranks_from_a_one_rank_snapshot(one_rank, tmp_path):
+    one = one_rank("dam-break")
+    out = tmp_path / "resumed"
+    done = ranks_run(2, ["dam-break", *CASES["dam-break"], "--outputs", str(OUTPUTS),
+                         "--silent", "--out", str(out), "--restart",
+                         str(one / "snapshots" / "snapshot_00001.h5")])
+    assert done.returncode == 0, done.stderr
+    assert_same_snapshots(one, out, f"snapshot_{OUTPUTS:05d}.h5")
+    assert json.loads((out / "report.json").read_text())["steps"] == json.loads(
+        (one / "report.json").read_text())["steps"]
+
+
+def test_restart_on_one_rank_from_a_three_rank_snapshot(one_rank, tmp_path):
+    """The snapshot of several ranks is one rank's: memory order and all."""
+    many, out = tmp_path / "ranks", tmp_path / "resumed"
+    args = ["shock-tube", *CASES["shock-tube"], "--outputs", str(OUTPUTS), "--silent"]
+    assert ranks_run(3, [*args, "--out", str(many)]).returncode == 0
+    assert main(["run", *args, "--out", str(out), "--restart",
+                 str(many / "snapshots" / "snapshot_00001.h5")]) == 0
+    assert_same_snapshots(one_rank("shock-tube"), out, f"snapshot_{OUTPUTS:05d}.h5")
+
+
+def test_bad_input_is_one_line_from_rank_0(tmp_path):
+    done = ranks_run(2, ["shock-tube", "--set", "n_left=-4", "--out", str(tmp_path / "x")])
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and done.stderr.startswith("warpsph: error: ")
+    assert not (tmp_path / "x").exists()
+
+
+def test_failure_stops_every_rank_with_one_message(tmp_path):
+    """A smoothing-length iteration allowed 2 passes fails at the box edges (as on one rank,
+    tests/test_guards.py): one line naming the ranks of the particles, exit code 1."""
+    out = tmp_path / "run"
+    done = ranks_run(2, ["sedov", "--set", "dim=2", "--set", "n=16", "--set",
+                         "h_max_iterations=2", "--set", "t_end=0.01", "--quiet", "--out",
+                         str(out)])
+    assert done.returncode == 1
+    assert done.stderr.count("\n") == 1, done.stderr
+    assert done.stderr.startswith("warpsph: error: failed: smoothing-length iteration did not "
+                                  "converge in 2 passes for 64 particle(s), ids [0, 1, 2")
+    assert "on ranks 0, 1" in done.stderr
+    assert json.loads((out / "report.json").read_text())["steps"] == 0

@@ -1,0 +1,141 @@
+"""A rank's particles and its halo.
+
+Each rank holds the particles its box owns and, as *ghosts*, copies of every other rank's
+particles within ``width`` of its box (the largest kernel support with a margin for the motion
+until the next redistribution). All are stored in one memory order: the global one, restricted
+(each particle carries the key of that order: its position in it at the last sort), so a
+neighbour loop over a rank's particles visits a particle's neighbours in the order a single
+rank visits them and sums them in the same order.
+
+Every per-particle kernel (drift, kick, predictions, equations of state) runs on the ghosts as
+on their owners, with the same inputs, so a ghost stays a bit-exact copy of its owner as long
+as its owner's neighbour-pass results are copied onto it after each pass (:meth:`Halo.update`):
+a ghost's own neighbourhood is cut off at the halo's edge. Particles are redistributed (owners
+by the current boxes, the halo chosen again) when the halo no longer covers the support of
+every owned particle (:mod:`warpsph.parallel.domain`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .comm import Ranks
+from .decomposition import Decomposition
+
+
+@dataclass
+class Halo:
+    """Which of this rank's particles are another rank's ghosts (``send[r]``, local indices in
+    the order rank r stores them) and where the ghosts from rank r are (``receive[r]``)."""
+
+    ranks: Ranks
+    send: dict[int, np.ndarray]
+    receive: dict[int, np.ndarray]
+
+    @property
+    def ghosts(self) -> int:
+        return sum(len(v) for v in self.receive.values())
+
+    def permute(self, order: np.ndarray) -> None:
+        """The particles were reordered: new particle k is old particle ``order[k]``."""
+        new_index = np.empty_like(order)
+        new_index[order] = np.arange(len(order))
+        self.send = {r: new_index[v] for r, v in self.send.items()}
+        self.receive = {r: new_index[v] for r, v in self.receive.items()}
+
+    def update(self, arrays: list) -> int:
+        """Copy the owners' values of the device ``arrays`` (one per field, every local particle)
+        onto their ghosts; returns the bytes sent."""
+        sends, receives, writes, sent = {}, {}, [], 0
+        tag = 0
+        for array in arrays:
+            host = array.numpy()
+            for r, index in self.send.items():
+                buffer = np.ascontiguousarray(host[index])
+                sends[(r, tag)] = buffer
+                sent += buffer.nbytes
+            for r, index in self.receive.items():
+                receives[(r, tag)] = np.empty((len(index),) + host.shape[1:], dtype=host.dtype)
+            writes.append((array, host, tag))
+            tag += 1
+        self.ranks.exchange_tagged(sends, receives)
+        for array, host, tag in writes:
+            for r, index in self.receive.items():
+                host[index] = receives[(r, tag)]
+            if array.device.is_cuda:
+                array.assign(host)
+        return sent
+
+
+@dataclass
+class Local:
+    """A rank's particles after a redistribution: every field (memory order), whether each
+    particle is owned, the order keys, and the halo."""
+
+    fields: dict[str, np.ndarray]
+    owned: np.ndarray  # bool
+    fluid: np.ndarray  # bool (fluid first)
+    keys: np.ndarray  # int64, increasing
+    halo: Halo
+
+    @property
+    def n(self) -> int:
+        return len(self.keys)
+
+    @property
+    def n_fluid(self) -> int:
+        return int(np.count_nonzero(self.fluid))
+
+
+def _take(fields: dict[str, np.ndarray], index) -> dict[str, np.ndarray]:
+    return {name: values[index] for name, values in fields.items()}
+
+
+def _concat(parts: list[dict[str, np.ndarray]], like: dict[str, np.ndarray]) -> dict:
+    return {name: np.concatenate([p[name] for p in parts]) if parts else like[name][:0]
+            for name in like}
+
+
+def redistribute(ranks: Ranks, decomposition: Decomposition, width: float,
+                 fields: dict[str, np.ndarray], keys: np.ndarray, fluid: np.ndarray) -> Local:
+    """This rank's particles and halo from the particles it owns now (``fields``, ``keys`` and
+    ``fluid`` of those only; any split of all particles over the ranks will do): owned ones
+    migrate to the rank whose box holds them, then each rank sends copies of its own within
+    ``width`` of another's box."""
+    me, size = ranks.rank, ranks.size
+    fields = {**fields, "_key": keys, "_fluid": fluid}
+    # 1. migration: every particle to its owner
+    owner = decomposition.owner(fields["x"].astype(np.float64))
+    outgoing = [_take(fields, owner == r) for r in range(size)]
+    mine = _concat(ranks.alltoall(outgoing), fields)
+    by_key = np.argsort(mine["_key"], kind="stable")
+    mine = _take(mine, by_key)
+    # 2. the halo: copies of mine within `width` of every other rank's box, in key order
+    x = mine["x"].astype(np.float64)
+    send = {r: np.flatnonzero(decomposition.distance(x, r) < width)
+            for r in range(size) if r != me}
+    send = {r: index for r, index in send.items() if len(index)}
+    incoming = ranks.alltoall([_take(mine, send[r]) if r in send else None
+                               for r in range(size)])
+    received = {r: part for r, part in enumerate(incoming) if part is not None and r != me}
+    parts = [mine] + [received[r] for r in sorted(received)]
+    everything = _concat(parts, mine)
+    origin = np.concatenate([np.full(len(p["_key"]), -1 if k == 0 else r) for k, (r, p) in
+                             enumerate([(me, mine)] + sorted(received.items()))])
+    order = np.argsort(everything["_key"], kind="stable")
+    everything = _take(everything, order)
+    origin = origin[order]
+    new_index = np.empty_like(order)
+    new_index[order] = np.arange(len(order))
+    n_mine = len(mine["_key"])
+    send = {r: new_index[index] for r, index in send.items()}  # mine come first before sorting
+    receive = {r: np.flatnonzero(origin == r) for r in received}
+    keys = everything.pop("_key")
+    fluid = everything.pop("_fluid").astype(bool)
+    owned = origin == -1
+    assert int(np.count_nonzero(owned)) == n_mine
+    if np.any(np.diff(fluid.astype(np.int8)) > 0):
+        raise AssertionError("the order keys put a wall particle before a fluid one")
+    return Local(everything, owned, fluid, keys, Halo(ranks, send, receive))
