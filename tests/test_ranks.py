@@ -13,8 +13,10 @@ import csv
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +24,7 @@ import pytest
 
 from warpsph.cli import main
 
-from .test_restart import assert_same_snapshots
+from .test_restart import assert_same_snapshots, default_sigint
 
 MPIEXEC = shutil.which("mpiexec", path=str(Path(sys.executable).parent)) or shutil.which("mpiexec")
 
@@ -141,3 +143,26 @@ def test_failure_stops_every_rank_with_one_message(tmp_path):
                                   "converge in 2 passes for 64 particle(s), ids [0, 1, 2")
     assert "on ranks 0, 1" in done.stderr
     assert json.loads((out / "report.json").read_text())["steps"] == 0
+
+
+def test_ctrl_c_on_mpiexec_writes_one_snapshot_to_restart_from(tmp_path):
+    """Ctrl-C on mpiexec reaches every rank; they stop after the same step (the request is
+    reduced over the ranks each step), rank 0 writes the one interrupted snapshot, and one rank
+    restarts from it to end where an uninterrupted run ends."""
+    full, cut, resumed = tmp_path / "full", tmp_path / "cut", tmp_path / "resumed"
+    common = ["dam-break", "--set", "dx=0.04", "--set", "t_end=0.3", "--outputs", "4",
+              "--quiet", "--threads", "1"]
+    assert main(["run", *common, "--out", str(full)]) == 0
+    proc = subprocess.Popen([MPIEXEC, "-n", "2", sys.executable, "-m", "warpsph", "run", *common,
+                             "--out", str(cut)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, preexec_fn=default_sigint)
+    deadline = time.time() + 300
+    while not (cut / "snapshots" / "snapshot_00001.h5").exists() and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 1 and err.count("warpsph: error: interrupted at step") == 1, err
+    (interrupted,) = (cut / "snapshots").glob("interrupted_step_*.h5")
+    assert main(["run", *common, "--out", str(resumed), "--restart", str(interrupted)]) == 0
+    assert_same_snapshots(full, resumed, "snapshot_00004.h5")

@@ -38,7 +38,7 @@ from .io.snapshot import write_snapshot
 from .io.vtk import FrameWriter
 from .launch import available_cores
 from .ordering import MemoryOrder
-from .parallel.comm import Ranks, world
+from .parallel.comm import Ranks, local_rank, local_size, world
 from .parallel.domain import Domain, gather_owned, share
 from .particles import Model
 from .probes import split
@@ -72,6 +72,11 @@ def check_options(options: RunOptions) -> None:
             raise ConfigError(f"--threads {options.threads}: this process may run on "
                               f"{available_cores()} cores (more threads would only compete "
                               "for them)")
+        ranks = local_size()
+        if ranks > 1 and ranks * options.threads > available_cores():
+            raise ConfigError(f"--threads {options.threads} on each of the {ranks} ranks of this "
+                              f"machine: {ranks * options.threads} threads for "
+                              f"{available_cores()} cores")
 
 
 #: per particle beyond the scheme's fields: the hash grid's buffers (ids and cells, double-
@@ -102,13 +107,17 @@ def check_memory(model: Model, bytes_per_particle: int) -> None:
 
 
 def make_model(setup: SceneSetup, options: RunOptions, ranks: Ranks = Ranks()) -> Model:
-    """The model of all the particles; on several ranks, each takes an equal share of the
-    cores unless --threads says how many."""
+    """The model of all the particles; on several ranks, the ranks of a machine share its
+    cores equally unless --threads says how many, and ``--device cuda`` gives each its own GPU
+    (local rank modulo the GPUs)."""
     ic = setup.initial
-    threads = (max(1, available_cores() // ranks.size) if options.threads is None
+    device = options.device
+    if ranks.parallel and device == "cuda" and wp.get_cuda_device_count() > 1:
+        device = f"cuda:{local_rank() % wp.get_cuda_device_count()}"
+    threads = (max(1, available_cores() // local_size()) if options.threads is None
                else options.threads)
     return Model(dim=setup.physics.dim, n=len(ic.m), precision=options.precision,
-                 device=options.device, n_fluid=ic.n_fluid, threads=threads)
+                 device=device, n_fluid=ic.n_fluid, threads=threads)
 
 
 class StepGraph:

@@ -17,17 +17,33 @@ import numpy as np
 from ..config import ConfigError
 
 SIZE_VARIABLES = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE")
+#: the ranks on this machine, and this rank among them (MPICH's Hydra, Open MPI)
+LOCAL_SIZE_VARIABLES = ("MPI_LOCALNRANKS", "OMPI_COMM_WORLD_LOCAL_SIZE")
+LOCAL_RANK_VARIABLES = ("MPI_LOCALRANKID", "OMPI_COMM_WORLD_LOCAL_RANK")
+
+
+def _announced(names: tuple[str, ...], default: int) -> int:
+    for name in names:
+        if name in os.environ:
+            try:
+                return int(os.environ[name])
+            except ValueError:
+                return default
+    return default
 
 
 def launched_size() -> int:
     """The rank count the MPI launcher announced (1 outside mpiexec)."""
-    for name in SIZE_VARIABLES:
-        if name in os.environ:
-            try:
-                return max(1, int(os.environ[name]))
-            except ValueError:
-                return 1
-    return 1
+    return max(1, _announced(SIZE_VARIABLES, 1))
+
+
+def local_size() -> int:
+    """The ranks mpiexec started on this machine (they share its cores and GPUs)."""
+    return max(1, _announced(LOCAL_SIZE_VARIABLES, launched_size()))
+
+
+def local_rank() -> int:
+    return max(0, _announced(LOCAL_RANK_VARIABLES, 0))
 
 
 @dataclass(frozen=True)
