@@ -166,3 +166,37 @@ def test_ctrl_c_on_mpiexec_writes_one_snapshot_to_restart_from(tmp_path):
     (interrupted,) = (cut / "snapshots").glob("interrupted_step_*.h5")
     assert main(["run", *common, "--out", str(resumed), "--restart", str(interrupted)]) == 0
     assert_same_snapshots(full, resumed, "snapshot_00004.h5")
+
+
+BISECTION = """
+import json, numpy as np
+from warpsph.parallel.comm import world
+from warpsph.parallel.decomposition import bisect
+ranks = world()
+rng = np.random.default_rng(ranks.rank)
+x = rng.random((1000 + 700 * ranks.rank, 3)) * [4.0, 1.0, 2.0]  # uneven shares, a long box
+boxes = bisect(ranks, x, 3)
+owner = boxes.owner(x)
+counts = ranks.allreduce(np.bincount(owner, minlength=ranks.size).astype(float), "sum")
+probe = np.random.default_rng(99).normal(size=(20000, 3)) * 5.0  # anywhere in space
+inside = sum(boxes.inside(probe, r).astype(int) for r in range(ranks.size))
+if ranks.root:
+    print(json.dumps({"counts": counts.tolist(), "tiles": bool(np.all(inside == 1)),
+                      "first_cut_axis": int(np.flatnonzero(np.isfinite(boxes.upper[0]))[0])}))
+"""
+
+
+def test_bisection_splits_by_count_and_tiles_space():
+    """3 ranks holding 1000, 1700 and 2400 random points of a 4 x 1 x 2 box: the first cut
+    (along x, the longest side) leaves 1/3 of the 5100 to rank 0, the second halves the rest;
+    every point of space lies in exactly one box. Random coordinates have no ties, so each count
+    is its share to within one point."""
+    assert MPIEXEC
+    done = subprocess.run([MPIEXEC, "-n", "3", sys.executable, "-c", BISECTION],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    assert result["tiles"] and result["first_cut_axis"] == 0
+    counts = result["counts"]
+    assert sum(counts) == 5100
+    assert abs(counts[0] - 1700) <= 1 and abs(counts[1] - 1700) <= 1

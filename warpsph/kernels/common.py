@@ -35,3 +35,13 @@ def module_name(scalar, dim: int | None = None, kind: SmoothingKind | None = Non
         parts.append(f"{dim}d")
     parts.append(precision_of(scalar).value)
     return "_".join(parts)
+
+
+@wp.func
+def is_ghost(owned: wp.array(dtype=wp.int32), i: int) -> bool:
+    """Whether particle i is another rank's, held here as a ghost (``owned`` empty on one
+    rank): a neighbour pass skips it, its owner's results are copied onto it
+    (warpsph.parallel.halo)."""
+    if owned.shape[0] == 0:
+        return False
+    return owned[i] == 0

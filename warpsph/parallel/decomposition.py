@@ -31,12 +31,29 @@ class Decomposition:
     def size(self) -> int:
         return len(self.lower)
 
-    def owner(self, x: np.ndarray) -> np.ndarray:
-        """The rank whose box holds each position."""
+    def owner(self, x: np.ndarray, first: list[int] | None = None) -> np.ndarray:
+        """The rank whose box holds each position; the boxes ``first`` are tried first (the
+        near ones: a particle moves less than the halo's width between redistributions), the
+        others only for the positions none of those holds."""
         owner = np.full(len(x), -1, dtype=np.int64)
-        for r in range(self.size):
+        for r in first or []:
             owner[self.inside(x, r)] = r
+        left = np.flatnonzero(owner < 0)
+        for r in range(self.size):
+            if not len(left):
+                break
+            if first is None or r not in first:
+                inside = self.inside(x[left], r)
+                owner[left[inside]] = r
+                left = left[~inside]
         return owner
+
+    def near(self, r: int, width: float) -> list[int]:
+        """The other ranks whose boxes come within ``width`` of box r."""
+        gap = np.maximum(self.lower - self.upper[r], 0.0) + np.maximum(self.lower[r] - self.upper,
+                                                                        0.0)
+        close = np.sqrt(np.sum(gap * gap, axis=1)) < width
+        return [int(k) for k in np.flatnonzero(close) if k != r]
 
     def inside(self, x: np.ndarray, r: int) -> np.ndarray:
         return np.all((x >= self.lower[r]) & (x < self.upper[r]), axis=1)

@@ -10,7 +10,9 @@ rank visits them and sums them in the same order.
 Every per-particle kernel (drift, kick, predictions, equations of state) runs on the ghosts as
 on their owners, with the same inputs, so a ghost stays a bit-exact copy of its owner as long
 as its owner's neighbour-pass results are copied onto it after each pass (:meth:`Halo.update`):
-a ghost's own neighbourhood is cut off at the halo's edge. Particles are redistributed (owners
+a ghost's own neighbourhood is cut off at the halo's edge, so the passes skip ghosts. The one
+scatter (the density pass's running maximum h_reach) goes the other way: what a rank added to
+its ghost of i is folded into i's value by i's owner (:meth:`Halo.reduce_max`). Particles are redistributed (owners
 by the current boxes, the halo chosen again) when the halo no longer covers the support of
 every owned particle (:mod:`warpsph.parallel.domain`).
 """
@@ -44,6 +46,20 @@ class Halo:
         new_index[order] = np.arange(len(order))
         self.send = {r: new_index[v] for r, v in self.send.items()}
         self.receive = {r: new_index[v] for r, v in self.receive.items()}
+
+    def reduce_max(self, array) -> None:
+        """The ghosts' values of a scattered running maximum (``array``, every local particle)
+        sent back to their owners, who keep the largest: what the owner of j added to its copy
+        of i reaches i."""
+        host = array.numpy()
+        sends = {(r, 0): np.ascontiguousarray(host[index]) for r, index in self.receive.items()}
+        receives = {(r, 0): np.empty(len(index), dtype=host.dtype)
+                    for r, index in self.send.items()}
+        self.ranks.exchange_tagged(sends, receives)
+        for r, index in self.send.items():
+            host[index] = np.maximum(host[index], receives[(r, 0)])
+        if array.device.is_cuda:
+            array.assign(host)
 
     def update(self, arrays: list) -> int:
         """Copy the owners' values of the device ``arrays`` (one per field, every local particle)
@@ -107,15 +123,15 @@ def redistribute(ranks: Ranks, decomposition: Decomposition, width: float,
     me, size = ranks.rank, ranks.size
     fields = {**fields, "_key": keys, "_fluid": fluid}
     # 1. migration: every particle to its owner
-    owner = decomposition.owner(fields["x"].astype(np.float64))
+    near = decomposition.near(me, width)
+    owner = decomposition.owner(fields["x"].astype(np.float64), [me, *near])
     outgoing = [_take(fields, owner == r) for r in range(size)]
     mine = _concat(ranks.alltoall(outgoing), fields)
     by_key = np.argsort(mine["_key"], kind="stable")
     mine = _take(mine, by_key)
     # 2. the halo: copies of mine within `width` of every other rank's box, in key order
     x = mine["x"].astype(np.float64)
-    send = {r: np.flatnonzero(decomposition.distance(x, r) < width)
-            for r in range(size) if r != me}
+    send = {r: np.flatnonzero(decomposition.distance(x, r) < width) for r in near}
     send = {r: index for r, index in send.items() if len(index)}
     incoming = ranks.alltoall([_take(mine, send[r]) if r in send else None
                                for r in range(size)])

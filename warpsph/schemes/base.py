@@ -134,9 +134,11 @@ class Scheme:
 
     def run_stage(self, stage, p) -> None:
         stage(p)
-        if self.halo is not None and getattr(stage, "writes", ()):
+        if self.halo is not None:
             n = self.model.n
-            self.halo.update([a for a in (getattr(p, name) for name in stage.writes)
+            for name in getattr(stage, "scatters", ()):
+                self.halo.reduce_max(getattr(p, name))
+            self.halo.update([a for a in (getattr(p, name) for name in getattr(stage, "writes", ()))
                               if a.shape[0] == n])
 
     def derivatives(self, p) -> None:

@@ -29,7 +29,7 @@ import functools
 import warp as wp
 
 from ...config import SmoothingKind
-from ...kernels.common import matrix_type, module_name, vector_type
+from ...kernels.common import is_ghost, matrix_type, module_name, vector_type
 from ...kernels.loop import Neighbours, neighbour_loop
 from ...kernels.smoothing import smoothing
 from ...kernels.terms import shared_terms
@@ -131,6 +131,8 @@ def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False):
     def summation_density(offset: int, nb: Neighbours, p: Particles, params: Params,
                           reach: wp.array(dtype=T), failed: wp.array(dtype=int)):
         i = wp.tid() + offset
+        if is_ghost(p.owned, i):
+            return
         xi = p.x[i]
         mi = p.m[i]
         hi = p.h[i]
@@ -178,45 +180,6 @@ def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False):
             failed[0] = 1  # the same value from every thread: no race
 
     return summation_density
-
-
-@functools.cache
-def reach_kernel(kind: SmoothingKind, dim: int, T):
-    """Kernel: h_reach[j] = max(h_reach[j], h_i) for every j within the support of i, from the
-    final h of the density pass (on several ranks, after the ghosts' h were copied from their
-    owners: a ghost's own iteration near the halo's edge saw only part of its neighbours)."""
-    V = vector_type(T)
-    support = T(smoothing(kind, dim, T).support)
-    Particles, Params = gas_particles(T), density_struct(T)
-
-    @wp.struct
-    class ReachSelf:
-        h: T
-        reach: wp.array(dtype=T)
-
-    @wp.struct
-    class ReachSums:
-        pairs: int
-
-    @wp.func
-    def reach_pair(p: Particles, params: Params, me: ReachSelf, j: int, dx: V, r2: T,
-                   acc: ReachSums) -> ReachSums:
-        wp.atomic_max(me.reach, j, me.h)
-        acc.pairs += 1
-        return acc
-
-    loop = neighbour_loop(reach_pair, Particles, Params, ReachSelf, ReachSums, T)
-
-    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
-    def reach_of_final_h(offset: int, nb: Neighbours, p: Particles, params: Params,
-                         reach: wp.array(dtype=T)):
-        i = wp.tid() + offset
-        me = ReachSelf()
-        me.h = p.h[i]
-        me.reach = reach
-        loop(nb, p, params, me, i, p.x[i], support * me.h, ReachSums())
-
-    return reach_of_final_h
 
 
 @functools.cache
@@ -307,6 +270,8 @@ def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: b
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
     def gas_forces(offset: int, nb: Neighbours, p: Particles, params: Params):
         i = wp.tid() + offset
+        if is_ghost(p.owned, i):
+            return
         me = ForceSelf()
         me.v = p.v_pred[i]
         me.h = p.h[i]

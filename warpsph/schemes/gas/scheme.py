@@ -10,7 +10,7 @@ from ..stages import FindNeighbours
 from .parameters import GasPhysics
 from .particles import FIELDS
 from .report import CRITERIA, report_functions, report_params
-from .stages import AdaptiveSummationDensity, GasForces, GhostReach, IdealGasEOS
+from .stages import AdaptiveSummationDensity, GasForces, IdealGasEOS
 
 
 class GasScheme(Scheme):
@@ -26,8 +26,7 @@ class GasScheme(Scheme):
     def __init__(self, physics: GasPhysics, model: Model):
         grid = FindNeighbours(model, physics.smoothing)
         density = AdaptiveSummationDensity(model, physics, grid)
-        stages = (grid, density) + ((GhostReach(model, physics, density),) if model.ghosts else ())
-        stages += (IdealGasEOS(model, physics), GasForces(model, physics, grid))
+        stages = (grid, density, IdealGasEOS(model, physics), GasForces(model, physics, grid))
         empty = frozenset() if physics.reconstruct else frozenset({"grad_v"})
         super().__init__(physics, model, stages, empty)
         density.failed = self.newton_failed

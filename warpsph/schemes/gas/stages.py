@@ -10,7 +10,7 @@ from ...launch import PerWorker
 from ...particles import Model
 from ..stages import FindNeighbours
 from .kernels import (density_kernel, density_struct, eos_kernel, force_kernel, force_struct,
-                      max_kernel, reach_kernel)
+                      max_kernel)
 from .parameters import GasPhysics
 
 
@@ -19,6 +19,8 @@ class AdaptiveSummationDensity:
     refresh_on_output = True
     #: what the pass writes that the neighbours' later passes read (a ghost's copy, on ranks)
     writes = ("h", "rho", "omega", "div_v", "curl_v", "grad_v", "h_iterations")
+    #: what it scatters: a ghost's running maximum goes back to its owner (on ranks)
+    scatters = ("h_reach",)
 
     def __init__(self, model: Model, physics: GasPhysics, neighbours: FindNeighbours):
         self.model, self.physics, self.search = model, physics, neighbours.search
@@ -45,14 +47,11 @@ class AdaptiveSummationDensity:
 
     def __call__(self, p) -> None:
         """Densities and h; a failed iteration sets ``failed`` (the step report tells)."""
-        self._scatter(p, self.kernel, [self.failed], zero=True)
-
-    def _scatter(self, p, kernel, extra: list, zero: bool) -> None:
         reach = [p.h_reach, *self.reach_buffers]
-        for buffer in reach if zero else self.reach_buffers:
+        for buffer in reach:
             buffer.zero_()
-        self.model.launch(kernel, self.model.n,
-                          [self.search.struct, p, self.params, PerWorker(reach), *extra])
+        self.model.launch(self.kernel, self.model.n,
+                          [self.search.struct, p, self.params, PerWorker(reach), self.failed])
         for buffer in self.reach_buffers:
             self.model.launch(self.combine, self.model.n, [buffer, p.h_reach])
 
@@ -73,26 +72,6 @@ def failed_ids(p, among=None) -> np.ndarray:
     if among is not None:
         failed &= among
     return p.id.numpy()[failed]
-
-
-class GhostReach:
-    """On several ranks, after the ghosts' h were copied from their owners: h_reach again from
-    every particle's final h (warpsph.parallel.halo), so that an owned particle's force pass
-    reaches every neighbour whose support holds it."""
-
-    name = "reach"
-    refresh_on_output = True
-
-    def __init__(self, model: Model, physics: GasPhysics, density: AdaptiveSummationDensity):
-        self.density = density
-        self.kernel = reach_kernel(physics.smoothing, model.dim, model.scalar)
-        self.kernels = (self.kernel,)
-
-    def describe(self) -> str:
-        return "h_reach from the final h, once the ghosts hold their owners' h (several ranks)"
-
-    def __call__(self, p) -> None:
-        self.density._scatter(p, self.kernel, [], zero=False)
 
 
 class IdealGasEOS:

@@ -19,7 +19,7 @@ import functools
 import warp as wp
 
 from ...config import SmoothingKind
-from ...kernels.common import module_name, vector_type
+from ...kernels.common import is_ghost, module_name, vector_type
 from ...kernels.loop import Neighbours, neighbour_loop
 from ...kernels.smoothing import smoothing
 from ...kernels.terms import shared_terms
@@ -104,6 +104,8 @@ def wall_kernel(kind: SmoothingKind, dim: int, T, iterator: str):
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
     def adami_walls(offset: int, nb: Neighbours, p: Particles, params: Params):
         k = wp.tid() + offset
+        if is_ghost(p.owned, k):
+            return
         me = WallSelf()
         me.w_norm = norm(T(1.0) / params.h)
         sums = loop(nb, p, params, me, k, p.x[k], support * params.h, WallSums())
@@ -185,6 +187,8 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
     def fluid(offset: int, nb: Neighbours, p: Particles, params: Params):
         i = wp.tid() + offset
+        if is_ghost(p.owned, i):
+            return
         me = FluidSelf()
         me.v = p.v_pred[i]
         me.rho = p.rho_pred[i]
