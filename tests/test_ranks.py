@@ -88,9 +88,11 @@ def assert_same_run(one: Path, many: Path, k: int) -> None:
         assert (many / "probes.csv").read_text() == (one / "probes.csv").read_text()
 
 
-@pytest.mark.parametrize("scene,k", [("shock-tube", 2), ("sedov", 3), ("dam-break", 2)])
+@pytest.mark.parametrize("scene,k", [("shock-tube", 2), ("sedov", 3), ("dam-break", 2),
+                                     ("dam-break", 3)])
 def test_ranks_end_where_one_rank_does(one_rank, tmp_path, scene, k):
-    """2 ranks, and 3 for an uneven split of the 3-D blast (boxes cut at 1/3 and 1/2)."""
+    """2 ranks, and 3 for uneven splits (boxes cut at 1/3, then the rest in halves): of the 3-D
+    blast, and of the dam break, whose walls go with the boxes that hold them."""
     out = tmp_path / "ranks"
     done = ranks_run(k, [scene, *CASES[scene], "--outputs", str(OUTPUTS), "--silent",
                          "--out", str(out)])
@@ -200,3 +202,42 @@ def test_bisection_splits_by_count_and_tiles_space():
     counts = result["counts"]
     assert sum(counts) == 5100
     assert abs(counts[0] - 1700) <= 1 and abs(counts[1] - 1700) <= 1
+
+
+INJECTION = """
+import sys, numpy as np
+from warpsph.config import Precision, RunOptions, apply_overrides
+from warpsph.runner import run_scene
+from warpsph.scene import load_scene
+from warpsph.schemes.gas.scheme import GasScheme
+scene = load_scene("shock-tube")
+params = apply_overrides(scene.defaults(), ["n_left=50", "t_end=0.05"])
+calls = []
+step_once = GasScheme.step
+def step(self, particles):
+    step_once(self, particles)
+    calls.append(1)
+    if len(calls) == 12:  # u of particle 7 made NaN on the rank that owns it
+        mine = (particles.id.numpy() == 7) & (particles.owned.numpy() == 1)
+        u = particles.u.numpy()
+        u[mine] = np.nan
+        particles.u.assign(u)
+GasScheme.step = step
+options = RunOptions(device="cpu", precision=Precision.FLOAT64, outputs=5, quiet=True)
+result = run_scene(scene, params, options, sys.argv[1])
+print("STATUS", result.status)
+"""
+
+
+def test_a_fault_on_one_rank_stops_every_rank_naming_it(tmp_path):
+    """The fault is on the rank that owns particle 7 (the left end of the tube: rank 0); every
+    rank stops after the same step with the same message, naming the particle and the rank."""
+    out = tmp_path / "run"
+    done = subprocess.run([MPIEXEC, "-n", "2", sys.executable, "-c", INJECTION, str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    lines = [line[7:] for line in done.stdout.splitlines() if line.startswith("STATUS ")]
+    assert len(lines) == 2 and lines[0] == lines[1]  # both ranks, the same status
+    assert "non-finite u at step 12" in lines[0] and "ids [7] on rank 0" in lines[0]
+    report = json.loads((out / "report.json").read_text())
+    assert report["status"] == lines[0] and report["failed_at_step"] == 12

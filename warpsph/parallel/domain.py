@@ -1,7 +1,7 @@
 """A run's particles split over ranks: the boxes, the halo's width, when to redistribute.
 
 The halo of a rank is every particle within ``width`` of its box: the largest kernel support
-(support x the largest h) times 1 + :data:`MARGIN`. Owned particles may leave their box and
+(support x the largest h) times 1 + :data:`MARGIN` (two supports). Owned particles may leave their box and
 ghosts move in and out of the halo's reach until the next redistribution; it is due once the
 motion since the last one, bounded from the step reports (a leapfrog step moves a particle by at
 most dt max(|v| before, |v| after)), could bring a pair within the support that the halo lacks:
@@ -18,8 +18,9 @@ from .comm import Ranks
 from .decomposition import Decomposition, bisect
 from .halo import Local, redistribute
 
-#: the halo's width beyond the largest support, as a fraction of it
-MARGIN = 0.5
+#: the halo's width beyond the largest support, as a fraction of it (0.5 redistributed the
+#: main job 471 times in 6103 steps: 28.5 s on 2 ranks; 1.0: 144 times, 22.5 s)
+MARGIN = 1.0
 #: largest owned fluid count over the mean that a redistribution accepts without new boxes
 IMBALANCE = 1.1
 #: h may grow this much in one step (the Newton iteration's bound on one pass)
