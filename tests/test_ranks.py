@@ -32,6 +32,8 @@ CASES = {
     "shock-tube": ["--set", "n_left=100", "--precision", "float64"],
     "sedov": ["--set", "dim=3", "--set", "n=12", "--set", "t_end=0.004"],
     "dam-break": ["--set", "dx=0.04", "--set", "t_end=0.06"],
+    # 3-D water with a box and pressure probes at points (each from the rank that holds it)
+    "dam-break-obstacle": ["--set", "dx=0.08", "--set", "t_end=0.12"],
 }
 OUTPUTS = 2
 
@@ -89,7 +91,7 @@ def assert_same_run(one: Path, many: Path, k: int) -> None:
 
 
 @pytest.mark.parametrize("scene,k", [("shock-tube", 2), ("sedov", 3), ("dam-break", 2),
-                                     ("dam-break", 3)])
+                                     ("dam-break", 3), ("dam-break-obstacle", 2)])
 def test_ranks_end_where_one_rank_does(one_rank, tmp_path, scene, k):
     """2 ranks, and 3 for uneven splits (boxes cut at 1/3, then the rest in halves): of the 3-D
     blast, and of the dam break, whose walls go with the boxes that hold them."""

@@ -20,6 +20,8 @@ CASES = [
     ("sedov", ["--set", "dim=2", "--set", "n=24", "--set", "t_end=0.01"]),
     # adaptive h that changes a lot between outputs, sorted by cell in 2-D, two threads
     ("noh", ["--set", "n=40", "--set", "t_end=0.15", "--precision", "float64", "--threads", "2"]),
+    # point probes read the neighbour grid before the first step (a restart segfaulted there)
+    ("dam-break-obstacle", ["--set", "dx=0.08", "--set", "t_end=0.12"]),
 ]
 
 

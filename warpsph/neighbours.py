@@ -154,6 +154,17 @@ class NeighbourSearch:
         run's (bit-identical restarts)."""
         self.stale = self.resuming = True
 
+    def build_where_built(self, p, launch, keep: bool) -> None:
+        """Build the grid (and list) now, over ``x_build`` where the run built its list last,
+        for queries between steps (the point probes of a report) on particles that were just
+        restored or redistributed; the list serves the next step only if ``keep`` (the run's
+        was still valid), else the next step rebuilds it where the run would have."""
+        if self.mode == "list":
+            self.resume()
+        self.update(p, launch)
+        if not keep:
+            self.stale = True
+
     def _replace(self, **changes) -> None:
         """A new struct with ``changes``: the launches recorded with the old one are not
         replayed with stale fields (warpsph.launch records arguments by identity)."""

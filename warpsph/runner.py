@@ -196,10 +196,11 @@ class Simulation:
 
     # -- several ranks ------------------------------------------------------------------------
     def distribute_all(self, fields: dict[str, np.ndarray], cell: float, lower, upper,
-                       h_max: float, list_valid: bool = False) -> None:
+                       h_max: float, list_valid: bool | None = None) -> None:
         """Every particle's ``fields`` (memory order, every rank holding them all: the initial
-        conditions or a snapshot) split over the ranks: each takes its share of the order,
-        then the domain moves each particle to its owner and builds the halo."""
+        conditions, or a snapshot: then ``list_valid`` says whether its list was) split over
+        the ranks: each takes its share of the order, then the domain moves each particle to its
+        owner and builds the halo."""
         part = share(self.n_total, self.ranks)
         keys = np.arange(self.n_total, dtype=np.int64)
         fluid = keys < self.n_fluid_total
@@ -220,9 +221,10 @@ class Simulation:
                                        int(np.count_nonzero(fluid)))
         self.install(local, self.scheme.grid.cell, summary.all_lower, summary.all_upper, valid)
 
-    def install(self, local, cell: float, lower, upper, list_valid: bool) -> None:
+    def install(self, local, cell: float, lower, upper, list_valid: bool | None) -> None:
         """This rank's particles ``local`` (warpsph.parallel.halo.Local) on the device, with a
-        scheme, memory order and step report of their count."""
+        scheme, memory order and step report of their count; particles of a run (``list_valid``
+        not None) have their neighbours built where the run built them."""
         from dataclasses import replace
 
         model = replace(self.whole_model, n=local.n, n_fluid=local.n_fluid, ghosts=True)
@@ -234,14 +236,14 @@ class Simulation:
                                           scheme.empty)
         scheme.grid.configure(cell, lower, upper)
         scheme.halo = local.halo
-        if list_valid:
-            scheme.neighbours.resume()
         self.model, self.scheme = model, scheme
         self.keys, self.owned = local.keys, local.owned
         self.order = MemoryOrder(scheme, self.order_cell, self.options.reorder_every)
         points = [q.point for q in split(self.setup.probes)[1]]
         self.report = StepReport(scheme, self.setup.probes, self.setup.obstacles, self.ranks,
                                  self.n_fluid_total, self.domain.owner_of(points))
+        if list_valid is not None:
+            scheme.neighbours.build_where_built(self.particles, model.launch, keep=list_valid)
 
     def sort(self, lower, upper) -> None:
         """Sort by cell (on several ranks: the halo follows, and the keys are kept)."""
@@ -269,8 +271,8 @@ class Simulation:
                                 self.counters.list_valid)
         else:
             restore(self.particles, values)
-            if self.counters.list_valid:
-                self.scheme.neighbours.resume()
+            self.scheme.neighbours.build_where_built(self.particles, self.model.launch,
+                                                     keep=self.counters.list_valid)
         self.diagnostics.record(self.counters.first_diagnostics)
         self.resumed = True
 
