@@ -122,6 +122,8 @@ def test_restart_on_one_rank_from_a_three_rank_snapshot(one_rank, tmp_path):
     many, out = tmp_path / "ranks", tmp_path / "resumed"
     args = ["shock-tube", *CASES["shock-tube"], "--outputs", str(OUTPUTS), "--silent"]
     assert ranks_run(3, [*args, "--out", str(many)]).returncode == 0
+    for index in range(OUTPUTS + 1):
+        assert_same_snapshots(one_rank("shock-tube"), many, f"snapshot_{index:05d}.h5")
     assert main(["run", *args, "--out", str(out), "--restart",
                  str(many / "snapshots" / "snapshot_00001.h5")]) == 0
     assert_same_snapshots(one_rank("shock-tube"), out, f"snapshot_{OUTPUTS:05d}.h5")
