@@ -162,15 +162,12 @@ class StepReport:
         """Every rank's totals combined, and the finish (the time step) run again on them; the
         Newton flag and the point probes (each from the rank that holds its point) kept aside
         for :meth:`read`."""
-        from .parallel.record import combine_totals
+        from .parallel.record import combine_record
 
         record = self._record_bytes.numpy().view(self._record_dtype).copy()
-        totals = combine_totals(self.ranks, record["totals"])
+        totals, failed, values = combine_record(self.ranks, record, self.point_owners)
         self._global_bytes.assign(totals.view(np.uint8))
         self._finish_global.launch()
-        failed = self.ranks.any(bool(record["newton_failed"][0]))
-        points = self.ranks.allgather(record["points"][0].copy())
-        values = [float(points[owner][k]) for k, owner in enumerate(self.point_owners)]
         self._global = (failed, values)
 
     def read(self) -> Summary:

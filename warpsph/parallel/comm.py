@@ -88,6 +88,16 @@ class Ranks:
                     op={"sum": MPI.SUM, "min": MPI.MIN, "max": MPI.MAX}[op])
         return out
 
+    def allreduce_sum_max(self, values: np.ndarray, k: int) -> np.ndarray:
+        """One allreduce of a float64 array: its first ``k`` elements summed over the ranks, the
+        others maximised."""
+        values = np.ascontiguousarray(values, dtype=np.float64)
+        if not self.parallel:
+            return values
+        out = np.empty_like(values)
+        self._timed(self.comm.Allreduce, values, out, op=_sum_then_max(k))
+        return out
+
     def allgather(self, obj) -> list:
         return self._timed(self.comm.allgather, obj) if self.parallel else [obj]
 
@@ -118,6 +128,20 @@ class Ranks:
         requests += [self.comm.Isend(buffer, dest=r, tag=tag)
                      for (r, tag), buffer in sends.items()]
         self._timed(MPI.Request.Waitall, requests)
+
+
+@functools.cache
+def _sum_then_max(k: int):
+    """The MPI operation of :meth:`Ranks.allreduce_sum_max` (commutative)."""
+    from mpi4py import MPI
+
+    def combine(incoming, inout, datatype):
+        a = np.frombuffer(incoming, dtype=np.float64)
+        b = np.frombuffer(inout, dtype=np.float64)
+        b[:k] += a[:k]
+        np.maximum(b[k:], a[k:], out=b[k:])
+
+    return MPI.Op.Create(combine, commute=True)
 
 
 @functools.cache

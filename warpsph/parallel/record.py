@@ -1,8 +1,9 @@
 """The step report over several ranks: each rank reduces its own particles (ghosts weigh 0 in
-the sums, and count in the extrema as the exact copies they are); the totals are combined over
-the ranks field by field (three allreduces of float64: the sums, the minima, the maxima) and
-the time step is decided again from them on every rank, so every rank takes the same dt, the
-same output landing and the same decisions from the same summary."""
+the sums, and count in the extrema as the exact copies they are); the records are combined
+over the ranks in one allreduce of a small float64 array (its first part summed, the rest
+maximised: the minima negated, the Newton flag, each point probe from the rank whose box holds
+its point), and the time step is decided again from the combined totals on every rank, so every
+rank takes the same dt, the same output landing and the same decisions from the same summary."""
 
 from __future__ import annotations
 
@@ -27,16 +28,27 @@ def _unpack(totals: np.ndarray, names, flat: np.ndarray) -> None:
         k += size
 
 
-def combine_totals(ranks: Ranks, totals: np.ndarray) -> np.ndarray:
-    """The ranks' Totals (a one-element structured array of the record's dtype) combined."""
-    out = totals.copy()
+def combine_record(ranks: Ranks, record: np.ndarray, point_owners: tuple[int, ...]):
+    """(totals, Newton flag, point probe values) of every rank's ``record`` (a one-element
+    structured array of the step report's dtype)."""
+    totals = record["totals"]
     criteria = totals["criteria"][0]
-    minima = np.concatenate([_pack(totals, MINIMA), criteria[:2]])
-    maxima = np.concatenate([_pack(totals, MAXIMA), criteria[2:]])
-    _unpack(out, SUMS, ranks.allreduce(_pack(totals, SUMS), "sum"))
-    minima = ranks.allreduce(minima, "min")
-    maxima = ranks.allreduce(maxima, "max")
-    _unpack(out, MINIMA, minima[:-2])
-    _unpack(out, MAXIMA, maxima[:-1])
-    out["criteria"][0] = np.concatenate([minima[-2:], maxima[-1:]])
-    return out
+    points = np.zeros(len(point_owners))
+    for k, owner in enumerate(point_owners):
+        if owner == ranks.rank:
+            points[k] = record["points"][0][k]
+    summed = np.concatenate([_pack(totals, SUMS), points])
+    maxed = np.concatenate([_pack(totals, MAXIMA), criteria[2:], -_pack(totals, MINIMA),
+                            -criteria[:2], [float(record["newton_failed"][0])]])
+    both = ranks.allreduce_sum_max(np.concatenate([summed, maxed]), len(summed))
+    summed, maxed = both[:len(summed)], both[len(summed):]
+    out = totals.copy()
+    n_sums = len(summed) - len(points)
+    _unpack(out, SUMS, summed[:n_sums])
+    n_max = len(_pack(totals, MAXIMA))
+    n_min = len(_pack(totals, MINIMA))
+    _unpack(out, MAXIMA, maxed[:n_max])
+    _unpack(out, MINIMA, -maxed[n_max + 1:n_max + 1 + n_min])
+    out["criteria"][0] = np.concatenate([-maxed[n_max + 1 + n_min:n_max + 3 + n_min],
+                                         maxed[n_max:n_max + 1]])
+    return out, bool(maxed[-1]), [float(v) for v in summed[n_sums:]]
