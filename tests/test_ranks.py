@@ -136,6 +136,14 @@ def test_bad_input_is_one_line_from_rank_0(tmp_path):
     assert not (tmp_path / "x").exists()
 
 
+def test_study_refuses_several_ranks(tmp_path):
+    done = subprocess.run([MPIEXEC, "-n", "2", sys.executable, "-m", "warpsph", "study",
+                           "shock-tube", "--vary", "n_left=50,100", "--out", str(tmp_path / "s")],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1
+    assert "runs on one rank" in done.stderr and not (tmp_path / "s").exists()
+
+
 def test_failure_stops_every_rank_with_one_message(tmp_path):
     """A smoothing-length iteration allowed 2 passes fails at the box edges (as on one rank,
     tests/test_guards.py): one line naming the ranks of the particles, exit code 1."""

@@ -247,6 +247,10 @@ def cmd_study(args) -> int:
     from .runner import check_options
     from .study import format_table, parse_vary, plan_study, run_study, write_study
 
+    from .parallel.comm import launched_size
+
+    if launched_size() > 1:
+        raise ConfigError("warpsph study runs on one rank (mpiexec runs warpsph run on several)")
     scene, _ = _scene_and_params(args.scene, args.sets)
     name, values = parse_vary(args.vary)
     plan = plan_study(scene, args.sets, name, values)
