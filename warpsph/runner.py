@@ -17,7 +17,7 @@ import math
 import sys
 import time
 from collections import Counter
-from dataclasses import astuple, dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -225,8 +225,6 @@ class Simulation:
         """This rank's particles ``local`` (warpsph.parallel.halo.Local) on the device, with a
         scheme, memory order and step report of their count; particles of a run (``list_valid``
         not None) have their neighbours built where the run built them."""
-        from dataclasses import replace
-
         model = replace(self.whole_model, n=local.n, n_fluid=local.n_fluid, ghosts=True)
         scheme = build_scheme(self.setup.physics, model)
         check_memory(model, scheme.bytes_per_particle())
