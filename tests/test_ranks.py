@@ -237,7 +237,9 @@ def step(self, particles):
 GasScheme.step = step
 options = RunOptions(device="cpu", precision=Precision.FLOAT64, outputs=5, quiet=True)
 result = run_scene(scene, params, options, sys.argv[1])
-print("STATUS", result.status)
+import os
+with open(sys.argv[2] + "." + os.environ["PMI_RANK"], "w") as f:  # each rank's own file
+    f.write(result.status)
 """
 
 
@@ -245,11 +247,12 @@ def test_a_fault_on_one_rank_stops_every_rank_naming_it(tmp_path):
     """The fault is on the rank that owns particle 7 (the left end of the tube: rank 0); every
     rank stops after the same step with the same message, naming the particle and the rank."""
     out = tmp_path / "run"
-    done = subprocess.run([MPIEXEC, "-n", "2", sys.executable, "-c", INJECTION, str(out)],
-                          capture_output=True, text=True, timeout=300)
+    status = tmp_path / "status"
+    done = subprocess.run([MPIEXEC, "-n", "2", sys.executable, "-c", INJECTION, str(out),
+                           str(status)], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    lines = [line[7:] for line in done.stdout.splitlines() if line.startswith("STATUS ")]
-    assert len(lines) == 2 and lines[0] == lines[1]  # both ranks, the same status
+    lines = [Path(f"{status}.{rank}").read_text() for rank in range(2)]
+    assert lines[0] == lines[1]  # both ranks, the same status
     assert "non-finite u at step 12" in lines[0] and "ids [7] on rank 0" in lines[0]
     report = json.loads((out / "report.json").read_text())
     assert report["status"] == lines[0] and report["failed_at_step"] == 12
