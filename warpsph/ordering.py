@@ -80,6 +80,21 @@ def gather_kernel(dtype):
     return gather
 
 
+@functools.cache
+def scatter_kernel(dtype, largest: bool = False):
+    """target[index[k]] = source[k] (``largest``: the larger of the two)."""
+    @wp.kernel(enable_backward=False)
+    def scatter(offset: int, source: wp.array(dtype=dtype), index: wp.array(dtype=wp.int32),
+                target: wp.array(dtype=dtype)):
+        k = wp.tid() + offset
+        if wp.static(largest):
+            target[index[k]] = wp.max(target[index[k]], source[k])
+        else:
+            target[index[k]] = source[k]
+
+    return scatter
+
+
 class MemoryOrder:
     """Sorts a scheme's particles by cell (edge ``cell``) every ``every`` steps (0: never), on
     the device."""

@@ -234,6 +234,7 @@ class Simulation:
                                           scheme.empty)
         scheme.grid.configure(cell, lower, upper)
         scheme.halo = local.halo
+        local.halo.bind(model.launch, model.device)
         self.model, self.scheme = model, scheme
         self.keys, self.owned = local.keys, local.owned
         self.order = MemoryOrder(scheme, self.order_cell, self.options.reorder_every)

@@ -22,7 +22,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import warp as wp
 
+from ..ordering import gather_kernel, scatter_kernel
 from .comm import Ranks
 from .decomposition import Decomposition
 
@@ -30,15 +32,33 @@ from .decomposition import Decomposition
 @dataclass
 class Halo:
     """Which of this rank's particles are another rank's ghosts (``send[r]``, local indices in
-    the order rank r stores them) and where the ghosts from rank r are (``receive[r]``)."""
+    the order rank r stores them) and where the ghosts from rank r are (``receive[r]``).
+
+    :meth:`bind` puts the indices on the device: an exchange gathers each field's values into a
+    small contiguous buffer on the device, and only those buffers cross to the host (on the CPU,
+    views of them) and over MPI; received values are scattered into the ghosts on the device."""
 
     ranks: Ranks
     send: dict[int, np.ndarray]
     receive: dict[int, np.ndarray]
 
+    def __post_init__(self):
+        self.launch = None
+        self._index: dict = {}
+        self._buffers: dict = {}
+
     @property
     def ghosts(self) -> int:
         return sum(len(v) for v in self.receive.values())
+
+    def bind(self, launch, device: str) -> None:
+        """Exchange through the kernels of ``launch`` (a warpsph.launch.Launcher) on ``device``."""
+        self.launch, self.device = launch, device
+        self._index = {("send", r): wp.array(v.astype(np.int32), dtype=wp.int32, device=device)
+                       for r, v in self.send.items()}
+        self._index.update({("receive", r): wp.array(v.astype(np.int32), dtype=wp.int32,
+                                                     device=device)
+                            for r, v in self.receive.items()})
 
     def permute(self, order: np.ndarray) -> None:
         """The particles were reordered: new particle k is old particle ``order[k]``."""
@@ -46,43 +66,59 @@ class Halo:
         new_index[order] = np.arange(len(order))
         self.send = {r: new_index[v] for r, v in self.send.items()}
         self.receive = {r: new_index[v] for r, v in self.receive.items()}
+        if self.launch is not None:
+            self.bind(self.launch, self.device)
+
+    def _buffer(self, key, count: int, dtype) -> wp.array:
+        buffer = self._buffers.get((key, dtype))
+        if buffer is None or buffer.shape[0] != count:
+            buffer = wp.empty(count, dtype=dtype, device=self.device)
+            self._buffers[(key, dtype)] = buffer
+        return buffer
+
+    def _gather(self, array, side: str, r: int, tag: int) -> wp.array:
+        index = self._index[(side, r)]
+        buffer = self._buffer((side, r, tag), index.shape[0], array.dtype)
+        self.launch(gather_kernel(array.dtype), index.shape[0], [array, index, buffer],
+                    split=False, site=f"halo-{side}-{r}-{tag}")
+        return buffer
+
+    def _scatter(self, buffer, host, array, side: str, r: int, tag: int, largest: bool) -> None:
+        if buffer.device.is_cuda:
+            buffer.assign(host)
+        index = self._index[(side, r)]
+        self.launch(scatter_kernel(array.dtype, largest), index.shape[0],
+                    [buffer, index, array], split=False, site=f"halo-{side}-{r}-{tag}")
+
+    def _exchange(self, arrays: list, out: str, into: str, largest: bool) -> int:
+        """Each array's values at the ``out`` indices go to the partner ranks, whose values
+        land at the ``into`` indices (overwritten, or the larger kept)."""
+        sends, receives, landing, sent = {}, {}, [], 0
+        for tag, array in enumerate(arrays):
+            for r in self.send if out == "send" else self.receive:
+                buffer = self._gather(array, out, r, tag)
+                sends[(r, tag)] = buffer.numpy()  # a view on the CPU, a small copy on CUDA
+                sent += sends[(r, tag)].nbytes
+            for r in self.receive if into == "receive" else self.send:
+                index = self._index[(into, r)]
+                buffer = self._buffer((into, r, tag), index.shape[0], array.dtype)
+                receives[(r, tag)] = host = buffer.numpy()  # on CUDA a host copy, assigned back
+                landing.append((buffer, host, array, r, tag))
+        self.ranks.exchange_tagged(sends, receives)
+        for buffer, host, array, r, tag in landing:
+            self._scatter(buffer, host, array, into, r, tag, largest)
+        return sent
 
     def reduce_max(self, array) -> None:
         """The ghosts' values of a scattered running maximum (``array``, every local particle)
         sent back to their owners, who keep the largest: what the owner of j added to its copy
         of i reaches i."""
-        host = array.numpy()
-        sends = {(r, 0): np.ascontiguousarray(host[index]) for r, index in self.receive.items()}
-        receives = {(r, 0): np.empty(len(index), dtype=host.dtype)
-                    for r, index in self.send.items()}
-        self.ranks.exchange_tagged(sends, receives)
-        for r, index in self.send.items():
-            host[index] = np.maximum(host[index], receives[(r, 0)])
-        if array.device.is_cuda:
-            array.assign(host)
+        self._exchange([array], "receive", "send", largest=True)
 
     def update(self, arrays: list) -> int:
         """Copy the owners' values of the device ``arrays`` (one per field, every local particle)
         onto their ghosts; returns the bytes sent."""
-        sends, receives, writes, sent = {}, {}, [], 0
-        tag = 0
-        for array in arrays:
-            host = array.numpy()
-            for r, index in self.send.items():
-                buffer = np.ascontiguousarray(host[index])
-                sends[(r, tag)] = buffer
-                sent += buffer.nbytes
-            for r, index in self.receive.items():
-                receives[(r, tag)] = np.empty((len(index),) + host.shape[1:], dtype=host.dtype)
-            writes.append((array, host, tag))
-            tag += 1
-        self.ranks.exchange_tagged(sends, receives)
-        for array, host, tag in writes:
-            for r, index in self.receive.items():
-                host[index] = receives[(r, tag)]
-            if array.device.is_cuda:
-                array.assign(host)
-        return sent
+        return self._exchange(arrays, "send", "receive", largest=False)
 
 
 @dataclass
