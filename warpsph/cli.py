@@ -293,14 +293,9 @@ def main(argv: list[str] | None = None) -> int:
 
 def _speaks() -> bool:
     """Whether this process reports errors: rank 0 of several (the same error on each)."""
-    from .parallel.comm import launched_size
+    from .parallel.comm import launched_rank
 
-    if launched_size() == 1:
-        return True
-    for name in ("PMI_RANK", "OMPI_COMM_WORLD_RANK"):
-        if name in os.environ:
-            return os.environ[name] == "0"
-    return True
+    return launched_rank() == 0
 
 
 if __name__ == "__main__":

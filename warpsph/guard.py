@@ -104,10 +104,8 @@ class Guard:
             if problem is not None:
                 what, mask = problem[0], problem[1]()
                 ids = np.sort(view["id"][:n][mask])  # the smallest first, whatever the order
-                error = SimulationError(f"{what} at step {step} (t = {t:.6g}) in {ids.size} "
-                                        f"particle(s), ids {ids[:10].tolist()}")
-                error.ids = ids
-                raise error
+                raise SimulationError(f"{what} at step {step} (t = {t:.6g}) in {ids.size} "
+                                      f"particle(s), ids {ids[:10].tolist()}", ids)
         if self.precision is Precision.FLOAT32:  # h > 0 and finite here
             resolution = float32_resolution(np.concatenate([lower, upper]), h_min)
             self.resolution_max = max(self.resolution_max, resolution)

@@ -101,7 +101,7 @@ class MemoryOrder:
 
     def __init__(self, scheme, cell: float, every: int):
         self.scheme, self.cell, self.every = scheme, cell, every
-        self.host_sorted = None
+        self.host_sorted = False  # the last sort was the host's (no device keys)
         model = scheme.model
         self.model = model
         n, n_moving = model.n, model.n_moving
@@ -136,9 +136,9 @@ class MemoryOrder:
         if math.prod(dims) >= 2**31 or model.n >= 2**31:
             order = cell_order(p.x.numpy(), p.id.numpy(), self.cell, self.ranges)
             self.scheme.permute(p, order)
-            self.host_sorted = order
+            self.host_sorted = True
             return
-        self.host_sorted = None
+        self.host_sorted = False
         model.launch(key_kernel(model.scalar), model.n,
                      [p.x, p.id, model.n_moving, wp.vec3d(*first), wp.vec3d(*dims), self.cell,
                       2**31, self.keys, self.index], split=False)
@@ -156,7 +156,7 @@ class MemoryOrder:
         """(permutation, keys) of the last sort: new particle k was old ``order[k]``, and the
         increasing keys of the new order (what several ranks order their particles by)."""
         n = self.model.n
-        if self.host_sorted is not None:
+        if self.host_sorted:
             raise NotImplementedError("several ranks need the device sort (fewer than 2^31 "
                                       "cells of the memory order)")
         return self.index.numpy()[:n].astype(np.int64), self.keys.numpy()[:n].copy()

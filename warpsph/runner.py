@@ -174,7 +174,8 @@ class Simulation:
         self.order_cell = self.scheme.support * float(np.median(ic.h))
         self.domain: Domain | None = None
         if self.ranks.parallel:  # this rank's share and halo (warpsph.parallel)
-            self.whole_model = self.model
+            #: every particle's model and scheme (their initial and restart fields)
+            self.whole_model, self.whole_scheme = self.model, self.scheme
             self.domain = Domain(self.ranks, self.model.dim, self.scheme.support)
             x = ic.x.astype(self.model.numpy_dtype)
             h = ic.h.astype(self.model.numpy_dtype)
@@ -212,8 +213,7 @@ class Simulation:
     def redistribute(self, summary: Summary) -> None:
         """Owners by the boxes again (migration) and a new halo, from the owned particles."""
         memory = self.scheme.memory(self.particles)
-        memory.pop("owned")
-        owned = self.owned
+        owned = memory.pop("owned") == 1
         fluid = (np.arange(self.model.n) < self.model.n_moving)[owned]
         valid = not self.ranks.any(not self.scheme.neighbours.list_valid)
         local = self.domain.distribute({k: np.array(v[owned]) for k, v in memory.items()},
@@ -236,7 +236,7 @@ class Simulation:
         scheme.halo = local.halo
         local.halo.bind(model.launch, model.device)
         self.model, self.scheme = model, scheme
-        self.keys, self.owned = local.keys, local.owned
+        self.keys = local.keys
         self.order = MemoryOrder(scheme, self.order_cell, self.options.reorder_every)
         points = [q.point for q in split(self.setup.probes)[1]]
         self.report = StepReport(scheme, self.setup.probes, self.setup.obstacles, self.ranks,
@@ -250,17 +250,22 @@ class Simulation:
         if self.domain is not None and self.order.every:
             order, self.keys = self.order.last_order()
             self.scheme.halo.permute(order)
-            self.owned = self.owned[order]
+
+    @property
+    def owned(self) -> np.ndarray:
+        """Which of this rank's particles it owns (the others are ghosts), from the device."""
+        return self.particles.owned.numpy() == 1
 
     def restore(self, snapshot: Path) -> None:
         """Continue exactly from a snapshot of the same scene and parameters (warpsph.restart);
         on several ranks, whatever the rank count of the run that wrote it."""
-        model = self.whole_model if self.domain is not None else self.model
-        scheme = build_scheme(self.setup.physics, model) if self.domain is not None else self.scheme
+        parallel = self.domain is not None
+        model = self.whole_model if parallel else self.model
+        scheme = self.whole_scheme if parallel else self.scheme
         values, self.counters = read_restart(snapshot, self.scene.name, self.n_total,
                                              scheme.restart_fields(), model.numpy_dtype,
                                              self.run_identity)
-        if self.domain is not None:
+        if parallel:
             fields = {k: np.asarray(v)[values["id"]]
                       for k, v in scheme.initial_fields(self.setup.initial).items()}
             fields.update(values)
@@ -316,8 +321,8 @@ class Simulation:
         of every rank gathered on rank 0 (None elsewhere) or, with ``everywhere``, on all."""
         view = self.view()
         if self.domain is not None:
-            view.pop("owned", None)
-            return gather_owned(self.ranks, view, self.owned, "id", everywhere)
+            owned = view.pop("owned") == 1
+            return gather_owned(self.ranks, view, owned, "id", everywhere)
         by_id = np.argsort(view["id"])
         return {name: values[by_id] for name, values in view.items()}
 
@@ -347,18 +352,17 @@ class Simulation:
                     self.probe_table.append(row.values())
             self.probe_table.append(probe.values())
 
-    def write_snapshot(self, path: Path) -> None:
+    def write_snapshot(self, path: Path, view: dict[str, np.ndarray] | None) -> None:
         """Rank 0 writes it (every particle: the ranks' owned ones gathered, the restart fields
-        in the memory order of one rank)."""
+        in the memory order of one rank); ``view``: :meth:`view_by_id` (None off rank 0)."""
         c = self.counters
         c.first_diagnostics = self.diagnostics.rows[0]
         c.list_valid = self.scheme.neighbours.list_valid
         memory = self.scheme.memory(self.particles)
-        view = self.view_by_id()
         if self.domain is not None:
             c.list_valid = not self.ranks.any(not c.list_valid)
-            memory = {k: v for k, v in memory.items() if k != "owned"}
-            memory = gather_owned(self.ranks, {**memory, "_key": self.keys}, self.owned, "_key")
+            owned = memory.pop("owned") == 1
+            memory = gather_owned(self.ranks, {**memory, "_key": self.keys}, owned, "_key")
         if not self.ranks.root:
             return
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -373,7 +377,7 @@ class Simulation:
         view = self.view_by_id()
         if self.ranks.root:
             self.frames.write(index, self.counters.t, view["x"], self.scheme.frame_fields(view))
-        self.write_snapshot(self.snapshots_dir / f"snapshot_{index:05d}.h5")
+        self.write_snapshot(self.snapshots_dir / f"snapshot_{index:05d}.h5", view)
         self.flush()
 
     def flush(self) -> None:
@@ -476,7 +480,8 @@ class Simulation:
                 if stopping and c.next_output < len(times):
                     status = f"interrupted at step {c.step} (t = {c.t:.6g})"
                     if step_start is not None:  # a whole step: continue from here exactly
-                        self.write_snapshot(self.snapshots_dir / f"interrupted_step_{c.step:07d}.h5")
+                        self.write_snapshot(self.snapshots_dir / f"interrupted_step_{c.step:07d}.h5",
+                                            self.view_by_id())
                     self.flush()
                 stepping_time = time.perf_counter() - (step_start or wall_start)
             except SimulationError as err:

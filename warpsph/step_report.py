@@ -118,7 +118,8 @@ class StepReport:
         self._advance = wp.launch(self.advance_kernel, 1, inputs=[self.clock], device=dev,
                                   record_cmd=True)
         self._global = None
-        if ranks is not None and ranks.parallel:  # the finish again, over the ranks' totals
+        self.parallel = ranks is not None and ranks.parallel
+        if self.parallel:  # the finish again, over the ranks' totals
             self.global_totals = wp.empty(1, dtype=Totals, device=dev)
             self._global_bytes = wp.array(ptr=self.global_totals.ptr, dtype=wp.uint8, device=dev,
                                           shape=(wp.types.type_size_in_bytes(Totals),))
@@ -155,7 +156,7 @@ class StepReport:
                       self.obstacles, self.n_obstacles, self.start, self.partials],
                      per_item=BLOCK, min_chunk=STREAMING_CHUNK)
         self._finish.launch()
-        if self.ranks is not None and self.ranks.parallel:
+        if self.parallel:
             self._combine_ranks()
 
     def _combine_ranks(self) -> None:

@@ -17,6 +17,7 @@ import numpy as np
 from ..config import ConfigError
 
 SIZE_VARIABLES = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE")
+RANK_VARIABLES = ("PMI_RANK", "OMPI_COMM_WORLD_RANK")
 #: the ranks on this machine, and this rank among them (MPICH's Hydra, Open MPI)
 LOCAL_SIZE_VARIABLES = ("MPI_LOCALNRANKS", "OMPI_COMM_WORLD_LOCAL_SIZE")
 LOCAL_RANK_VARIABLES = ("MPI_LOCALRANKID", "OMPI_COMM_WORLD_LOCAL_RANK")
@@ -35,6 +36,12 @@ def _announced(names: tuple[str, ...], default: int) -> int:
 def launched_size() -> int:
     """The rank count the MPI launcher announced (1 outside mpiexec)."""
     return max(1, _announced(SIZE_VARIABLES, 1))
+
+
+def launched_rank() -> int:
+    """This process's rank as the MPI launcher announced it (0 outside mpiexec), known before
+    MPI is imported (who reports an error in the command line)."""
+    return max(0, _announced(RANK_VARIABLES, 0))
 
 
 def local_size() -> int:
@@ -107,9 +114,6 @@ class Ranks:
 
     def bcast(self, obj):
         return self.comm.bcast(obj, root=0) if self.parallel else obj
-
-    def bcast_from(self, rank: int, obj):
-        return self.comm.bcast(obj, root=rank) if self.parallel else obj
 
     def alltoall(self, objs: list) -> list:
         """``objs[r]`` goes to rank r; returns what each rank sent here."""

@@ -74,7 +74,7 @@ def bisect(ranks: Ranks, x: np.ndarray, dim: int) -> Decomposition:
     groups = [(0, k)]  # [first rank, rank count) of each group of the level
     while any(count > 1 for _, count in groups):
         split = [(first, count) for first, count in groups if count > 1]
-        member = [Decomposition(lower[[f]], upper[[f]]).inside(x, 0) for f, _ in split]
+        member = [Decomposition(lower, upper).inside(x, first) for first, _ in split]
         n = len(split)
         lo = ranks.allreduce(np.array([x[m].min(axis=0) if m.any() else np.full(3, np.inf)
                                        for m in member]).reshape(n, 3), "min")

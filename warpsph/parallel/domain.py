@@ -1,8 +1,9 @@
 """A run's particles split over ranks: the boxes, the halo's width, when to redistribute.
 
 The halo of a rank is every particle within ``width`` of its box: the largest kernel support
-(support x the largest h) times 1 + :data:`MARGIN` (two supports). Owned particles may leave their box and
-ghosts move in and out of the halo's reach until the next redistribution; it is due once the
+(support x the largest h) times 1 + :data:`MARGIN` (two supports). Owned particles may leave
+their box and ghosts move in and out of the halo's reach until the next redistribution; it is
+due once the
 motion since the last one, bounded from the step reports (a leapfrog step moves a particle by at
 most dt max(|v| before, |v| after)), could bring a pair within the support that the halo lacks:
 ``reach + 2 moved > width`` with the reach of the next step (h may grow 25 % in it) and its
@@ -19,7 +20,8 @@ from .decomposition import Decomposition, bisect
 from .halo import Local, redistribute
 
 #: the halo's width beyond the largest support, as a fraction of it (0.5 redistributed the
-#: main job 471 times in 6103 steps: 28.5 s on 2 ranks; 1.0: 144 times, 22.5 s)
+#: main job 471 times in 6103 steps: 28.5 s on 2 ranks; 1.0: 144 times, 22.5 s, both with the
+#: exchanges then on the host)
 MARGIN = 1.0
 #: largest owned fluid count over the mean that a redistribution accepts without new boxes
 IMBALANCE = 1.1
@@ -28,7 +30,8 @@ H_GROWTH = 1.25
 
 
 class Domain:
-    """This rank's view of the split: ``plan`` the boxes, ``distribute`` the particles."""
+    """This rank's view of the split: ``distribute`` the particles (cutting the boxes where
+    needed), ``advanced`` after each step, ``due`` when to distribute them again."""
 
     def __init__(self, ranks: Ranks, dim: int, support: float):
         self.ranks, self.dim, self.support = ranks, dim, support
@@ -38,7 +41,6 @@ class Domain:
         self.speed = 0.0  # the fluid's largest speed at the last report
         self.redistributions = 0
         self.rebalances = 0
-        self.exchange_bytes = 0
 
     def distribute(self, fields: dict[str, np.ndarray], keys: np.ndarray, fluid: np.ndarray,
                    h_max: float, owned_fluid: int) -> Local:

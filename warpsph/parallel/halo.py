@@ -12,9 +12,9 @@ on their owners, with the same inputs, so a ghost stays a bit-exact copy of its 
 as its owner's neighbour-pass results are copied onto it after each pass (:meth:`Halo.update`):
 a ghost's own neighbourhood is cut off at the halo's edge, so the passes skip ghosts. The one
 scatter (the density pass's running maximum h_reach) goes the other way: what a rank added to
-its ghost of i is folded into i's value by i's owner (:meth:`Halo.reduce_max`). Particles are redistributed (owners
-by the current boxes, the halo chosen again) when the halo no longer covers the support of
-every owned particle (:mod:`warpsph.parallel.domain`).
+its ghost of i is folded into i's value by i's owner (:meth:`Halo.reduce_max`). Particles are
+redistributed (owners by the current boxes, the halo chosen again) when the halo no longer
+covers the support of every owned particle (:mod:`warpsph.parallel.domain`).
 """
 
 from __future__ import annotations
@@ -90,15 +90,14 @@ class Halo:
         self.launch(scatter_kernel(array.dtype, largest), index.shape[0],
                     [buffer, index, array], split=False, site=f"halo-{side}-{r}-{tag}")
 
-    def _exchange(self, arrays: list, out: str, into: str, largest: bool) -> int:
+    def _exchange(self, arrays: list, out: str, into: str, largest: bool) -> None:
         """Each array's values at the ``out`` indices go to the partner ranks, whose values
         land at the ``into`` indices (overwritten, or the larger kept)."""
-        sends, receives, landing, sent = {}, {}, [], 0
+        sends, receives, landing = {}, {}, []
         for tag, array in enumerate(arrays):
             for r in self.send if out == "send" else self.receive:
                 buffer = self._gather(array, out, r, tag)
                 sends[(r, tag)] = buffer.numpy()  # a view on the CPU, a small copy on CUDA
-                sent += sends[(r, tag)].nbytes
             for r in self.receive if into == "receive" else self.send:
                 index = self._index[(into, r)]
                 buffer = self._buffer((into, r, tag), index.shape[0], array.dtype)
@@ -107,7 +106,6 @@ class Halo:
         self.ranks.exchange_tagged(sends, receives)
         for buffer, host, array, r, tag in landing:
             self._scatter(buffer, host, array, into, r, tag, largest)
-        return sent
 
     def reduce_max(self, array) -> None:
         """The ghosts' values of a scattered running maximum (``array``, every local particle)
@@ -115,10 +113,10 @@ class Halo:
         of i reaches i."""
         self._exchange([array], "receive", "send", largest=True)
 
-    def update(self, arrays: list) -> int:
+    def update(self, arrays: list) -> None:
         """Copy the owners' values of the device ``arrays`` (one per field, every local particle)
-        onto their ghosts; returns the bytes sent."""
-        return self._exchange(arrays, "send", "receive", largest=False)
+        onto their ghosts."""
+        self._exchange(arrays, "send", "receive", largest=False)
 
 
 @dataclass

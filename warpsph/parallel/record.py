@@ -37,16 +37,15 @@ def combine_record(ranks: Ranks, record: np.ndarray, point_owners: tuple[int, ..
     for k, owner in enumerate(point_owners):
         if owner == ranks.rank:
             points[k] = record["points"][0][k]
-    summed = np.concatenate([_pack(totals, SUMS), points])
-    maxed = np.concatenate([_pack(totals, MAXIMA), criteria[2:], -_pack(totals, MINIMA),
-                            -criteria[:2], [float(record["newton_failed"][0])]])
+    sums, maxima, minima = (_pack(totals, names) for names in (SUMS, MAXIMA, MINIMA))
+    n_sums, n_max, n_min = len(sums), len(maxima), len(minima)
+    summed = np.concatenate([sums, points])
+    maxed = np.concatenate([maxima, criteria[2:], -minima, -criteria[:2],
+                            [float(record["newton_failed"][0])]])
     both = ranks.allreduce_sum_max(np.concatenate([summed, maxed]), len(summed))
     summed, maxed = both[:len(summed)], both[len(summed):]
     out = totals.copy()
-    n_sums = len(summed) - len(points)
     _unpack(out, SUMS, summed[:n_sums])
-    n_max = len(_pack(totals, MAXIMA))
-    n_min = len(_pack(totals, MINIMA))
     _unpack(out, MAXIMA, maxed[:n_max])
     _unpack(out, MINIMA, -maxed[n_max + 1:n_max + 1 + n_min])
     out["criteria"][0] = np.concatenate([-maxed[n_max + 1 + n_min:n_max + 3 + n_min],

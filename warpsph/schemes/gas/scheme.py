@@ -10,7 +10,7 @@ from ..stages import FindNeighbours
 from .parameters import GasPhysics
 from .particles import FIELDS
 from .report import CRITERIA, report_functions, report_params
-from .stages import AdaptiveSummationDensity, GasForces, IdealGasEOS
+from .stages import AdaptiveSummationDensity, GasForces, IdealGasEOS, failed_ids
 
 
 class GasScheme(Scheme):
@@ -35,8 +35,6 @@ class GasScheme(Scheme):
         return self.stage("density").failure(p, ids)
 
     def newton_failed_ids(self, p, among=None):
-        from .stages import failed_ids
-
         return failed_ids(p, among)
 
     def report_functions(self):
