@@ -10,7 +10,7 @@ box plus two cells, with headroom, so cells do not alias (wrap onto each other) 
 not reallocated inside a step; both are decided on the host from the step report, between steps.
 
 :class:`NeighbourSearch` is what the schemes' stages use: the grid, rebuilt every step, or a
-Verlet list over it (warpsph.kernels.loop), rebuilt when the step report says a particle may
+half Verlet list over it (warpsph.kernels.loop, warpsph.kernels.lists), rebuilt when the step report says a particle may
 have moved more than half the skin, after the particles were sorted, or when the list did not
 fit its capacity.
 """
@@ -122,6 +122,7 @@ class NeighbourSearch:
         self.struct = Neighbours()
         self.struct.capacity = 0
         self.struct.skin = 0.0
+        self.struct.n_moving = self.n_moving
         self.stale = True
         self.resuming = False  # the next build over x_build (a restart: where the run built)
         self.builds = 0
@@ -134,15 +135,22 @@ class NeighbourSearch:
             self.counts = wp.zeros(n + 1, dtype=wp.int32, device=dev)
             self.struct.start = wp.zeros(n + 1, dtype=wp.int32, device=dev)
             self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
-            self.count_kernel, self.fill_kernel = list_kernels(T)
+            self.slab_kernel, self.count_kernel, self.fill_kernel = list_kernels(T)
             self.struct.skin = float(skin)
+            self.struct.slab = wp.zeros(n, dtype=wp.int32, device=dev)
+            # the radix sort's keys and values, twice the moving rows (its scratch space)
+            self.row_keys = wp.zeros(2 * self.n_moving, dtype=wp.int64, device=dev)
+            self.struct.rows = wp.zeros(2 * self.n_moving, dtype=wp.int32, device=dev)
         else:
             self.struct.start = wp.zeros(1, dtype=wp.int32, device=dev)  # no entries
             self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
+            self.struct.slab = wp.zeros(0, dtype=wp.int32, device=dev)
+            self.struct.rows = wp.zeros(0, dtype=wp.int32, device=dev)
 
     @property
     def kernels(self) -> list:
-        return [self.count_kernel, self.fill_kernel] if self.mode == "list" else []
+        return ([self.slab_kernel, self.count_kernel, self.fill_kernel] if self.mode == "list"
+                else [])
 
     def invalidate(self) -> None:
         self.stale = True
@@ -169,7 +177,7 @@ class NeighbourSearch:
         """A new struct with ``changes``: the launches recorded with the old one are not
         replayed with stale fields (warpsph.launch records arguments by identity)."""
         new = Neighbours()
-        for name in ("grid", "start", "index", "capacity", "skin"):
+        for name in ("grid", "start", "index", "capacity", "skin", "n_moving", "slab", "rows"):
             setattr(new, name, changes.get(name, getattr(self.struct, name)))
         self.struct = new
 
@@ -201,15 +209,17 @@ class NeighbourSearch:
             self.moving_grid.follow(grid)
             self.moving_grid.build(x[:self.n_moving])
             rows.append((self.moving_grid, self.n_moving, self.n - self.n_moving))
+        nb = self.struct
+        launch(self.slab_kernel, self.n, [x, radius, nb.slab, self.row_keys, nb.rows])
+        wp.utils.radix_sort_pairs(self.row_keys, nb.rows, self.n_moving)
         for g, start, count in rows:
-            launch(self.count_kernel, count, [g.id, x, self.n_moving, radius, self.counts],
-                   start=start)
+            launch(self.count_kernel, count, [g.id, nb, x, radius, self.counts], start=start)
         wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)
         if self.struct.capacity == 0:  # the first build: its size, read once
             self.reserve(int(self.struct.start.numpy()[self.n]))
         for g, start, count in rows:
             launch(self.fill_kernel, count,
-                   [g.id, x, self.n_moving, radius, self.struct.start, self.struct.capacity,
+                   [g.id, self.struct, x, radius, self.struct.start, self.struct.capacity,
                     self.struct.index], start=start)
         if not self.resuming:
             wp.copy(p.x_build, p.x)  # the particles' field, for the step report's displacement

@@ -82,7 +82,7 @@ def test_particles_beyond_the_capacity_query_the_grid():
 
 def test_a_walls_list_holds_only_the_fluid():
     """No pass sums a wall-wall pair: the walls' rows list the fluid within reach only, and the
-    fluid's rows list every particle within reach (walls included)."""
+    fluid's rows list the walls within reach."""
     _, scheme, model = evaluate("list")
     start = scheme.neighbours.struct.start.numpy()
     index = scheme.neighbours.struct.index.numpy()
@@ -90,3 +90,39 @@ def test_a_walls_list_holds_only_the_fluid():
     assert all((row < model.n_fluid).all() for row in rows[model.n_fluid:])
     assert any(len(row) for row in rows[model.n_fluid:])  # walls next to the water see it
     assert any((row >= model.n_fluid).any() for row in rows[:model.n_fluid])
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
+    """Each pair of fluid particles within the list radius is on exactly one row, that of the
+    one earlier in (slab, index) order; each fluid-wall pair on the fluid's row; a row's fluid
+    partners lie in its own slab or the next (so that the pass over the even slabs, then the odd
+    ones, never has two slabs writing to the same particle); the visiting order holds every
+    fluid row once, by (slab, index)."""
+    _, scheme, model = evaluate("list", dim=dim)
+    search = scheme.neighbours
+    nb, n, nf = search.struct, model.n, model.n_fluid
+    start, index, slab = nb.start.numpy(), nb.index.numpy(), nb.slab.numpy()
+    model2, scheme2, p, ic = water_state(dim, seed=3, neighbours=NeighbourMode("list"))
+    x = p.x.numpy()
+    reach = search.radius + search.skin
+    assert np.array_equal(slab, np.floor(x[:, 0] / reach).astype(np.int32))
+    d = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=-1)
+    listed = np.zeros((n, n), dtype=int)
+    for i in range(n):
+        listed[i, index[start[i]:start[i + 1]]] += 1
+    fluid = np.arange(n) < nf
+    near = (d < reach) & ~np.eye(n, dtype=bool)
+    both = near & fluid[:, None] & fluid[None, :]
+    first = (slab[:, None] < slab[None, :]) | ((slab[:, None] == slab[None, :])
+                                               & (np.arange(n)[:, None] < np.arange(n)[None, :]))
+    assert both.sum() > 10 * nf  # a real neighbourhood
+    assert np.array_equal(listed[both], first[both].astype(int))  # once, on the first's row
+    assert (listed + listed.T)[both].max() == 1
+    assert np.array_equal(listed[:nf, nf:], near[:nf, nf:].astype(int))  # fluid rows: walls
+    assert np.array_equal(listed[nf:, :nf], near[nf:, :nf].astype(int))  # wall rows: fluid
+    assert not listed[nf:, nf:].any()
+    rows_i, cols = np.nonzero(listed[:nf, :nf])
+    assert set(slab[cols] - slab[rows_i]) <= {0, 1}
+    order = nb.rows.numpy()[:nf]
+    assert np.array_equal(order, np.lexsort((np.arange(nf), slab[:nf])))

@@ -12,11 +12,14 @@ for every candidate j with r_ij < radius (``me`` holds what the kernel loaded of
   particle in the cells overlapping the query box, i itself included);
 - ``"list"``: a Verlet list (:class:`Neighbours`, CSR: the candidates of i are
   ``index[start[i]:start[i+1]]``, every j within the list radius, the pass radius plus a skin,
-  when it was built, in increasing j, i itself included; a fixed particle's, the moving
-  ones only), reused while no particle has moved more than half the skin. A particle whose
-  list did not fit the list's capacity queries the grid of the build, with the radius widened
-  by the skin, which finds the same neighbours (and a fixed particle's pair function skips
-  the fixed ones it finds).
+  when it was built, in increasing j), reused while no particle has moved more than half the
+  skin. It is a *half* list for the moving particles: each pair of moving particles is on one
+  of their rows only (:func:`follows`), so a pass over it computes a pair once and its pair
+  function adds the partner's share to the partner (:mod:`warpsph.kernels.lists` says which
+  row, and why the passes stay deterministic); a moving row lists every fixed particle within
+  reach, a fixed row every moving one (no pass sums two fixed particles). A particle whose list
+  did not fit the list's capacity queries the grid of the build, with the radius widened by
+  the skin, and keeps the candidates its row would have held.
 
 Either way the distance test below keeps the candidates inside ``radius``, and each pair
 function decides what r = 0 means for its sums (the self term of a density sum; no gradient).
@@ -36,6 +39,21 @@ class Neighbours:
     index: wp.array(dtype=wp.int32)  # the candidates, by particle
     capacity: int  # entries of index that hold candidates
     skin: wp.float32  # the list radius less the pass radius, as a float32
+    n_moving: int  # the moving particles come first
+    slab: wp.array(dtype=wp.int32)  # each particle's slab at the build ("list" mode)
+    rows: wp.array(dtype=wp.int32)  # the moving rows by (slab, index) ("list" mode)
+
+
+@wp.func
+def follows(nb: Neighbours, i: int, j: int) -> bool:
+    """Whether j is on i's row of a half list: a fixed particle on a moving row and a moving one
+    on a fixed row always; of two moving particles, the one later in (slab, index) order on
+    the other's row."""
+    if i >= nb.n_moving or j >= nb.n_moving:
+        return (i < nb.n_moving) != (j < nb.n_moving)
+    si = nb.slab[i]
+    sj = nb.slab[j]
+    return sj > si or (sj == si and j > i)
 
 
 @functools.cache
@@ -63,6 +81,9 @@ def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid"):
                         acc = pair(p, params, me, j, dx, r2, acc)
                 return acc
         for j in wp.hash_grid_query(nb.grid, xi, radius + T(nb.skin)):
+            if wp.static(listed):
+                if not follows(nb, i, j):
+                    continue
             dx = xi - p.x[j]
             r2 = wp.dot(dx, dx)
             if r2 < radius2:  # no square root for the candidates outside the support

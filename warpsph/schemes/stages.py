@@ -28,10 +28,12 @@ class FindNeighbours:
 
     def describe(self) -> str:
         if self.search.mode == "list":
-            return (f"Verlet list of the neighbours within the support {self.search.radius:.4g} + "
-                    f"a skin {self.search.skin:.4g} (CSR over a wp.HashGrid, each particle's in "
-                    "index order, a wall's only the fluid's), rebuilt when a particle may have "
-                    "moved half the skin, after a sort by cell, or when it outgrew its capacity")
+            return (f"half Verlet list of the neighbours within the support "
+                    f"{self.search.radius:.4g} + a skin {self.search.skin:.4g} (CSR over a "
+                    "wp.HashGrid, each pair of fluid particles on one row, visited in slabs of "
+                    "even then odd number, a wall's row only the fluid's), rebuilt when a "
+                    "particle may have moved half the skin, after a sort by cell, or when it "
+                    "outgrew its capacity")
         return "wp.HashGrid rebuilt over the predicted positions, cell = kernel support"
 
     def __call__(self, p) -> None:

@@ -10,7 +10,8 @@
   diffusion between fluid pairs) and the symmetric pressure force with Monaghan's viscosity
   without beta (Monaghan 1994, eq. 2.6), plus gravity, in one loop (they read the same
   predicted state), plus the walls' short repulsion (:mod:`.terms`) from wall particles
-  closer than r0 < dx. P / rho^2 is stored per particle by the EOS and the walls, once.
+  closer than r0 < dx. P / rho^2 is stored per particle by the EOS and the walls, once. Over
+  a half Verlet list each fluid pair is computed once and both particles take their shares.
 The fluid is stored first and launched over [0, n_fluid), the walls after it.
 """
 
@@ -20,6 +21,7 @@ import warp as wp
 
 from ...config import SmoothingKind
 from ...kernels.common import is_ghost, module_name, vector_type
+from ...kernels.lists import slab_start
 from ...kernels.loop import Neighbours, neighbour_loop
 from ...kernels.smoothing import smoothing
 from ...kernels.terms import shared_terms
@@ -123,16 +125,19 @@ def wall_kernel(kind: SmoothingKind, dim: int, T, iterator: str):
 
 
 @functools.cache
-def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: str,
-                 wall_viscosity: bool = False):
-    """The fluid's one neighbour pass: D rho/Dt (continuity, delta-SPH) and dv/dt (symmetric
-    pressure, Monaghan viscosity) read the same predicted state, so one loop serves both. The
-    viscosity acts between fluid particles only, unless ``wall_viscosity`` (then the walls,
-    at rest, add the friction of a no-slip wall with the artificial viscosity's nu)."""
+def fluid_pair(kind: SmoothingKind, dim: int, T, diffusion: bool, wall_viscosity: bool,
+               symmetric: bool):
+    """The fluid pass's pair function and its structs: D rho/Dt (continuity, delta-SPH) and
+    dv/dt (symmetric pressure, Monaghan viscosity) read the same predicted state, so one loop
+    serves both. The viscosity acts between fluid particles only, unless ``wall_viscosity``
+    (then the walls, at rest, add the friction of a no-slip wall with the artificial
+    viscosity's nu). ``symmetric`` (a half list): the pair also adds the fluid partner's share,
+    the same terms with i and j swapped (x_ji = -x_ij, v_ji = -v_ij, grad_j W = -grad_i W:
+    exactly the numbers the partner's own row would have summed), to the partner's D rho/Dt
+    and dv/dt."""
     V = vector_type(T)
     sm = smoothing(kind, dim, T)
-    dshape, norm = sm.df, sm.norm
-    support = T(sm.support)
+    dshape = sm.df
     zero = T(0.0)
     Particles, Params = water_particles(T), water_struct(T)
     shared, water = shared_terms(T), water_terms(T)
@@ -141,10 +146,12 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
     class FluidSelf:
         v: V
         rho: T
+        m: T
         c: T
         a: T  # P_i / rho_i^2
         inv_h: T
         dw_norm: T  # dW/dr = dw_norm f'(r / h)
+        k_delta: T  # delta h c0, the diffusion's factor
 
     @wp.struct
     class FluidSums:
@@ -153,57 +160,117 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
         accel: V
 
     @wp.func
-    def fluid_pair(p: Particles, params: Params, me: FluidSelf, j: int, dx: V, r2: T,
-                   acc: FluidSums) -> FluidSums:
+    def pair(p: Particles, params: Params, me: FluidSelf, j: int, dx: V, r2: T,
+             acc: FluidSums) -> FluidSums:
         if r2 > zero:
             r = wp.sqrt(r2)
             inv_r = T(1.0) / r
             rho_j = p.rho_pred[j]
             m_j = p.m[j]
+            fluid_j = p.kind[j] == 0
             dw = me.dw_norm * dshape(r * me.inv_h)
             grad = dx * (dw * inv_r)
             v_ij = me.v - p.v_pred[j]
             acc.rate += water.continuity(m_j, v_ij, grad)
             if wp.static(diffusion):
-                if p.kind[j] == 0:
+                if fluid_j:
                     acc.diffusion += water.delta_sph(me.rho, rho_j, m_j, dx, r2, grad,
                                                      params.soft2, params.rho0,
                                                      params.rho0_over_b, params.gravity)
             vr = wp.dot(v_ij, dx)
             visc = zero
-            if vr < zero and (wp.static(wall_viscosity) or p.kind[j] == 0):
+            if vr < zero and (wp.static(wall_viscosity) or fluid_j):
                 mu = shared.monaghan_mu(vr, r, params.h, params.epsilon)
                 visc = shared.monaghan_viscosity(mu, me.c, p.sound_speed[j], me.rho, rho_j,
                                                  params.alpha, zero)
             s = water.symmetric_pressure(me.a, p.pressure_term[j], dw) + visc * dw
             acc.accel = acc.accel - dx * (m_j * s * inv_r)
-            if r < params.r0 and p.kind[j] != 0:
+            if fluid_j:
+                if wp.static(symmetric):
+                    rate_j = water.continuity(me.m, -v_ij, -grad)
+                    if wp.static(diffusion):
+                        rate_j += me.k_delta * water.delta_sph(
+                            rho_j, me.rho, me.m, -dx, r2, -grad, params.soft2, params.rho0,
+                            params.rho0_over_b, params.gravity)
+                    p.drho_dt[j] += rate_j
+                    p.accel[j] += dx * (me.m * s * inv_r)
+            elif r < params.r0:
                 acc.accel = acc.accel + dx * (water.wall_repulsion(r, params.r0, params.k_wall)
                                               * inv_r)
         return acc
 
-    loop = neighbour_loop(fluid_pair, Particles, Params, FluidSelf, FluidSums, T, iterator)
+    return pair, FluidSelf, FluidSums
 
-    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
-    def fluid(offset: int, nb: Neighbours, p: Particles, params: Params):
-        i = wp.tid() + offset
-        if is_ghost(p.owned, i):
-            return
+
+@functools.cache
+def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: str,
+                 wall_viscosity: bool = False):
+    """The fluid's one neighbour pass. Over the grid: a gather kernel over the fluid, each
+    particle summing all its neighbours. Over a (half) Verlet list: ``(start, slabs)``, the
+    kernel that sets D rho/Dt = 0 and dv/dt = g, then the one that visits the slabs of one
+    parity (:mod:`warpsph.kernels.lists`), launched for the even ones and then the odd ones:
+    each pair once, its partner's share added to the partner."""
+    symmetric = iterator == "list"
+    sm = smoothing(kind, dim, T)
+    norm = sm.norm
+    support = T(sm.support)
+    Particles, Params = water_particles(T), water_struct(T)
+    pair, FluidSelf, FluidSums = fluid_pair(kind, dim, T, diffusion, wall_viscosity, symmetric)
+    loop = neighbour_loop(pair, Particles, Params, FluidSelf, FluidSums, T, iterator)
+
+    @wp.func
+    def load(p: Particles, params: Params, i: int) -> FluidSelf:
         me = FluidSelf()
         me.v = p.v_pred[i]
         me.rho = p.rho_pred[i]
+        me.m = p.m[i]
         me.c = p.sound_speed[i]
         me.a = p.pressure_term[i]
         me.inv_h = T(1.0) / params.h
         me.dw_norm = norm(me.inv_h) * me.inv_h
-        sums = loop(nb, p, params, me, i, p.x[i], support * params.h, FluidSums())
-        rate = sums.rate
-        if wp.static(diffusion):
-            rate += params.delta * params.h * params.c0 * sums.diffusion
-        p.drho_dt[i] = rate
-        p.accel[i] = sums.accel + params.gravity
+        me.k_delta = params.delta * params.h * params.c0
+        return me
 
-    return fluid
+    if not symmetric:
+        @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
+        def fluid(offset: int, nb: Neighbours, p: Particles, params: Params):
+            i = wp.tid() + offset
+            if is_ghost(p.owned, i):
+                return
+            me = load(p, params, i)
+            sums = loop(nb, p, params, me, i, p.x[i], support * params.h, FluidSums())
+            rate = sums.rate
+            if wp.static(diffusion):
+                rate += me.k_delta * sums.diffusion
+            p.drho_dt[i] = rate
+            p.accel[i] = sums.accel + params.gravity
+
+        return fluid
+
+    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
+    def fluid_start(offset: int, p: Particles, params: Params):
+        i = wp.tid() + offset
+        p.drho_dt[i] = T(0.0)
+        p.accel[i] = params.gravity
+
+    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
+    def fluid_slabs(offset: int, parity: int, nb: Neighbours, p: Particles, params: Params):
+        t = wp.tid() + offset
+        if not slab_start(nb, t, parity):
+            return
+        s = nb.slab[nb.rows[t]]
+        while t < nb.n_moving and nb.slab[nb.rows[t]] == s:
+            i = nb.rows[t]
+            me = load(p, params, i)
+            sums = loop(nb, p, params, me, i, p.x[i], support * params.h, FluidSums())
+            rate = sums.rate
+            if wp.static(diffusion):
+                rate += me.k_delta * sums.diffusion
+            p.drho_dt[i] += rate
+            p.accel[i] += sums.accel
+            t += 1
+
+    return fluid_start, fluid_slabs
 
 
 @functools.cache

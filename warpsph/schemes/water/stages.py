@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ...launch import STREAMING_CHUNK
 from ...particles import Model
 from ..stages import FindNeighbours
 from .kernels import fluid_kernel, tait_kernel, wall_kernel, water_struct
@@ -80,9 +81,12 @@ class FluidPass(_NeighbourStage):
     writes = ("drho_dt", "accel")
 
     def __init__(self, model: Model, physics: WaterPhysics, neighbours: FindNeighbours):
-        super().__init__(model, physics, neighbours, fluid_kernel(
-            physics.smoothing, model.dim, model.scalar, physics.delta > 0,
-            neighbours.search.mode, physics.wall_viscosity))
+        kernel = fluid_kernel(physics.smoothing, model.dim, model.scalar, physics.delta > 0,
+                              neighbours.search.mode, physics.wall_viscosity)
+        self.symmetric = isinstance(kernel, tuple)  # over a half list: (start, slabs)
+        super().__init__(model, physics, neighbours, kernel)
+        if self.symmetric:
+            self.kernels = kernel
 
     def describe(self) -> str:
         ph = self.physics
@@ -98,4 +102,11 @@ class FluidPass(_NeighbourStage):
                 "one loop, fixed h")
 
     def __call__(self, p) -> None:
-        self.model.launch(self.kernel, self.model.n_moving, [self.search.struct, p, self.params])
+        launch, n = self.model.launch, self.model.n_moving
+        if not self.symmetric:
+            launch(self.kernel, n, [self.search.struct, p, self.params])
+            return
+        start, slabs = self.kernel
+        launch(start, n, [p, self.params], min_chunk=STREAMING_CHUNK)
+        for parity, site in ((0, "even slabs"), (1, "odd slabs")):
+            launch(slabs, n, [parity, self.search.struct, p, self.params], site=site)
