@@ -147,6 +147,7 @@ def fluid_pair(kind: SmoothingKind, dim: int, T, diffusion: bool, wall_viscosity
         v: V
         rho: T
         m: T
+        volume: T  # m_i / rho_i
         c: T
         a: T  # P_i / rho_i^2
         inv_h: T
@@ -172,26 +173,29 @@ def fluid_pair(kind: SmoothingKind, dim: int, T, diffusion: bool, wall_viscosity
             grad = dx * (dw * inv_r)
             v_ij = me.v - p.v_pred[j]
             acc.rate += water.continuity(m_j, v_ij, grad)
+            factor = zero
+            z_ji = zero
             if wp.static(diffusion):
                 if fluid_j:
-                    acc.diffusion += water.delta_sph(me.rho, rho_j, m_j, dx, r2, grad,
-                                                     params.soft2, params.rho0,
-                                                     params.rho0_over_b, params.gravity)
-            vr = wp.dot(v_ij, dx)
-            visc = zero
-            if vr < zero and (wp.static(wall_viscosity) or fluid_j):
-                mu = shared.monaghan_mu(vr, r, params.h, params.epsilon)
-                visc = shared.monaghan_viscosity(mu, me.c, p.sound_speed[j], me.rho, rho_j,
-                                                 params.alpha, zero)
+                    factor = water.diffusion_factor(dx, r2, grad, params.soft2)
+                    z_ji = wp.dot(params.gravity, -dx) * params.rho0_over_b
+                    acc.diffusion += water.delta_sph(me.rho, rho_j, m_j / rho_j, factor, z_ji,
+                                                     params.rho0)
+            # approaching pairs only: for v_ij . x_ij >= 0, mu = 0 and so Pi_ij = 0 (no branch)
+            mu = shared.monaghan_mu(wp.min(wp.dot(v_ij, dx), zero), r, params.h, params.epsilon)
+            visc = shared.monaghan_viscosity(mu, me.c, p.sound_speed[j], me.rho, rho_j,
+                                             params.alpha, zero)
+            if wp.static(not wall_viscosity):
+                if not fluid_j:
+                    visc = zero
             s = water.symmetric_pressure(me.a, p.pressure_term[j], dw) + visc * dw
             acc.accel = acc.accel - dx * (m_j * s * inv_r)
             if fluid_j:
                 if wp.static(symmetric):
                     rate_j = water.continuity(me.m, -v_ij, -grad)
                     if wp.static(diffusion):
-                        rate_j += me.k_delta * water.delta_sph(
-                            rho_j, me.rho, me.m, -dx, r2, -grad, params.soft2, params.rho0,
-                            params.rho0_over_b, params.gravity)
+                        rate_j += me.k_delta * water.delta_sph(rho_j, me.rho, me.volume, factor,
+                                                               -z_ji, params.rho0)
                     p.drho_dt[j] += rate_j
                     p.accel[j] += dx * (me.m * s * inv_r)
             elif r < params.r0:
@@ -224,6 +228,7 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
         me.v = p.v_pred[i]
         me.rho = p.rho_pred[i]
         me.m = p.m[i]
+        me.volume = me.m / me.rho
         me.c = p.sound_speed[i]
         me.a = p.pressure_term[i]
         me.inv_h = T(1.0) / params.h

@@ -38,17 +38,20 @@ def water_terms(T) -> SimpleNamespace:
         return m_j * wp.dot(v_ij, grad_w)
 
     @wp.func
-    def delta_sph(rho_i: T, rho_j: T, m_j: T, dx: V, r2: T, grad_w: V, soft2: T, rho0: T,
-                  rho0_over_b: T, g: V) -> T:
+    def diffusion_factor(dx: V, r2: T, grad_w: V, soft2: T) -> T:
+        """2 x_ji . grad_i W_ij / (r^2 + 0.01 h^2) of the density diffusion below, the same for
+        both particles of a pair (``soft2`` = 0.01 h^2)."""
+        return T(2.0) * wp.dot(-dx, grad_w) / (r2 + soft2)
+
+    @wp.func
+    def delta_sph(rho_i: T, rho_j: T, volume_j: T, factor: T, z_ji: T, rho0: T) -> T:
         """One pair's density diffusion (Molteni & Colagrossi 2009, eq. 8) with the hydrostatic
         correction of Fourtakas et al. (2019), eq. 9:
             2 (rho_j - rho_i - rho^H_ji) x_ji . grad_i W_ij / (r^2 + 0.01 h^2) m_j / rho_j,
-            rho^H_ji = rho0 ((1 + rho0 g . x_ji / B)^(1/7) - 1)
-        (``soft2`` = 0.01 h^2, ``rho0_over_b`` = rho0 / B); the sum is multiplied by
-        delta h c0."""
-        rho_h = rho0 * seventh_root_minus_one(wp.dot(g, -dx) * rho0_over_b)
-        return T(2.0) * (rho_j - rho_i - rho_h) * wp.dot(-dx, grad_w) / (r2 + soft2) * (
-            m_j / rho_j)
+            rho^H_ji = rho0 ((1 + rho0 g . x_ji / B)^(1/7) - 1),
+        from ``factor`` (:func:`diffusion_factor`), ``volume_j`` = m_j / rho_j and ``z_ji`` =
+        rho0 g . x_ji / B; the sum is multiplied by delta h c0."""
+        return (rho_j - rho_i - rho0 * seventh_root_minus_one(z_ji)) * factor * volume_j
 
     @wp.func
     def symmetric_pressure(a_i: T, a_j: T, dw: T) -> T:
@@ -75,4 +78,5 @@ def water_terms(T) -> SimpleNamespace:
     return SimpleNamespace(seventh_root_minus_one=seventh_root_minus_one,
                            wall_repulsion=wall_repulsion,
                            continuity=continuity, delta_sph=delta_sph,
+                           diffusion_factor=diffusion_factor,
                            symmetric_pressure=symmetric_pressure)
