@@ -38,9 +38,12 @@ class NeighbourGrid:
     """Owns the hash grid: ``configure(cell, lower, upper)`` between steps, ``build(x)`` before
     the neighbour loops of a step."""
 
-    def __init__(self, dim: int, support: float, scalar, device: str):
+    def __init__(self, dim: int, support: float, scalar, device: str, reach: float = 1.0):
         self.dim = dim
         self.support = support
+        #: the widest query over the support: a Verlet list's (radius + skin) / radius, so that
+        #: its build visits at most 3 cells a side (2-D: 9 cells, not 16)
+        self.reach = reach
         self.scalar = scalar
         self.device = device
         self.cell = 0.0
@@ -58,8 +61,8 @@ class NeighbourGrid:
         return 2 * 2 * (3 * n // 2) * 4 + 2 * 4 * math.prod(self.dims)
 
     def ideal_cell(self, h_max: float, h_mean: float) -> float:
-        """support max(h), at most support 2 mean(h)."""
-        return self.support * min(h_max, 2.0 * h_mean)
+        """support max(h), at most support 2 mean(h), times the reach."""
+        return self.reach * self.support * min(h_max, 2.0 * h_mean)
 
     def cell_size(self, h: np.ndarray) -> float:
         return self.ideal_cell(float(np.max(h)), float(np.mean(h, dtype=np.float64)))

@@ -18,7 +18,8 @@ class FindNeighbours:
 
     def __init__(self, model: Model, smoothing, mode: str = "grid", radius: float = 0.0,
                  skin: float = 0.0):
-        grid = NeighbourGrid(model.dim, SUPPORT[smoothing], model.scalar, model.device)
+        reach = (radius + skin) / radius if mode == "list" else 1.0
+        grid = NeighbourGrid(model.dim, SUPPORT[smoothing], model.scalar, model.device, reach)
         self.model = model
         self.search = NeighbourSearch(grid, mode, radius, skin, model.n, model.n_moving)
 
