@@ -2,10 +2,18 @@
 
 Warp runs a CPU launch as one serial loop on one thread, but releases the GIL while it runs, so
 contiguous chunks of the index range can run at the same time on Python threads. That is only
-safe for *gather* kernels: thread ``i`` writes the outputs of particle ``i`` alone (every kernel
-of warpsph is one; the one scatter, the density kernel's running maximum ``h_reach``, gets one
-buffer per thread, combined afterwards). Each particle's result then does not depend on the
-chunking, so a run is bit-identical on 1 and on 2 threads.
+safe where no two chunks write the same memory: *gather* kernels, where thread ``i`` writes the
+outputs of particle ``i`` alone (the density kernel's running maximum ``h_reach`` gets one
+buffer per thread, combined afterwards), and the water pass over a half list, whose launches
+visit slabs that never write the same particles (:mod:`warpsph.kernels.lists`). Each
+particle's result then does not depend on the chunking, so a run is bit-identical on 1 and on
+2 threads.
+
+The calling thread runs chunks itself, beside ``threads - 1`` helpers that wait for the next
+launch spinning (yielding the GIL) for :data:`SPIN_SECONDS` before they sleep: the launches of
+a step come tens of microseconds apart, and waking a sleeping thread cost ~0.12 ms a launch
+(measured: a split launch of a trivial kernel, 0.006 ms on 1 thread, 0.12 ms on 2 through a
+thread pool), more than the work of a chunk of a small run.
 
 Every kernel launched through :class:`Launcher` takes ``offset: int`` as its first argument and
 works on particle ``offset + wp.tid()``.
@@ -16,11 +24,13 @@ from __future__ import annotations
 import functools
 import itertools
 import os
-from concurrent.futures import ThreadPoolExecutor, wait
+import threading
+import time
 
 import warp as wp
 
-#: Below this many particles per chunk a launch is not split (thread hand-off costs ~20 us).
+#: Below this many particles per chunk a launch is not split (a hand-off to a helper costs
+#: tens of microseconds).
 MIN_CHUNK = 1024
 #: The same for streaming kernels (a few loads and stores per particle: the sort's gathers, the
 #: step report): split at 6518 particles, the sort took 5x as long on 2 threads as on 1.
@@ -71,9 +81,70 @@ class PerWorker:
         self.values = list(values)
 
 
+#: how long an idle helper thread spins for the next launch before it sleeps
+SPIN_SECONDS = 2e-3
+
+
+class _Crew:
+    """``helpers`` threads that run parts of a launch beside the calling thread: ``run(work,
+    workers)`` calls ``work(k)`` for k in [0, workers), k = 0 on the calling thread, and returns
+    when every call has."""
+
+    def __init__(self, helpers: int):
+        self._lock = threading.Lock()
+        self._woken = threading.Condition(self._lock)
+        self._generation = 0  # one per launch; a helper that sees it change has work
+        self._task = None
+        self._pending = 0
+        self._errors: list[BaseException] = []
+        for k in range(1, helpers + 1):
+            threading.Thread(target=self._serve, args=(k,), daemon=True,
+                             name=f"warpsph-launch-{k}").start()
+
+    def _serve(self, worker: int) -> None:
+        seen = 0
+        while True:
+            deadline = time.perf_counter() + SPIN_SECONDS
+            while self._generation == seen and time.perf_counter() < deadline:
+                time.sleep(0)  # yields the GIL
+            with self._woken:
+                self._woken.wait_for(lambda: self._generation != seen)
+                seen = self._generation
+                work, workers = self._task
+            if worker >= workers:
+                continue
+            try:
+                work(worker)
+            except BaseException as err:  # handed to the caller
+                self._errors.append(err)
+            finally:
+                with self._lock:
+                    self._pending -= 1
+
+    def _join(self) -> None:
+        while self._pending:
+            time.sleep(0)
+
+    def run(self, work, workers: int) -> None:
+        with self._woken:
+            self._task, self._pending, self._errors = (work, workers), workers - 1, []
+            self._generation += 1
+            self._woken.notify_all()
+        try:
+            work(0)
+        finally:
+            # on a Ctrl-C (the second of a run: the step is abandoned), wait until the helpers'
+            # chunks are done, so that no thread still writes the arrays when it leaves
+            interrupt = until_done(self._join)
+        if interrupt is not None:
+            raise interrupt
+        if self._errors:
+            raise self._errors[0]
+
+
 @functools.cache
-def _pool(workers: int) -> ThreadPoolExecutor:
-    return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="warpsph-launch")
+def _crew(threads: int) -> _Crew:
+    return _Crew(threads - 1)
 
 
 _SCALARS = (wp.float16, wp.float32, wp.float64, wp.int8, wp.int16, wp.int32, wp.int64,
@@ -146,14 +217,7 @@ class Launcher:
         if workers == 1:
             work(0)
             return
-        # the chunks run on pool threads only: a Ctrl-C reaches the main thread, which waits
-        # until every chunk is done (none is dropped half-taken) and then raises it
-        futures = [_pool(self.threads).submit(work, w) for w in range(workers)]
-        interrupt = until_done(lambda: wait(futures))
-        if interrupt is not None:
-            raise interrupt
-        for f in futures:
-            f.result()
+        _crew(self.threads).run(work, workers)
 
     def recorded(self, kernel, count: int, args: list, start: int, workers: int,
                  per_item: int, min_chunk: int = 0, site: str = "") -> list[list]:

@@ -138,7 +138,11 @@ class NeighbourSearch:
             self.counts = wp.zeros(n + 1, dtype=wp.int32, device=dev)
             self.struct.start = wp.zeros(n + 1, dtype=wp.int32, device=dev)
             self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
-            self.slab_kernel, self.count_kernel, self.fill_kernel = list_kernels(T)
+            (self.slab_kernel, self.even_kernel, self.count_kernel,
+             self.fill_kernel) = list_kernels(T)
+            self.even = wp.zeros(1, dtype=wp.int32, device=dev)
+            #: the rows in even slabs, first in ``struct.rows`` (read at each build)
+            self.even_rows = 0
             self.struct.skin = float(skin)
             self.struct.slab = wp.zeros(n, dtype=wp.int32, device=dev)
             # the radix sort's keys and values, twice the moving rows (its scratch space)
@@ -152,8 +156,8 @@ class NeighbourSearch:
 
     @property
     def kernels(self) -> list:
-        return ([self.slab_kernel, self.count_kernel, self.fill_kernel] if self.mode == "list"
-                else [])
+        return ([self.slab_kernel, self.even_kernel, self.count_kernel, self.fill_kernel]
+                if self.mode == "list" else [])
 
     def invalidate(self) -> None:
         self.stale = True
@@ -215,6 +219,8 @@ class NeighbourSearch:
         nb = self.struct
         launch(self.slab_kernel, self.n, [x, radius, nb.slab, self.row_keys, nb.rows])
         wp.utils.radix_sort_pairs(self.row_keys, nb.rows, self.n_moving)
+        launch(self.even_kernel, 1, [nb, self.n_moving, self.even], split=False)
+        self.even_rows = int(self.even.numpy()[0])  # the launches' ranges: one int per build
         for g, start, count in rows:
             launch(self.count_kernel, count, [g.id, nb, x, radius, self.counts], start=start)
         wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)

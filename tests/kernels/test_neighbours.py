@@ -125,4 +125,6 @@ def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     rows_i, cols = np.nonzero(listed[:nf, :nf])
     assert set(slab[cols] - slab[rows_i]) <= {0, 1}
     order = nb.rows.numpy()[:nf]
-    assert np.array_equal(order, np.lexsort((np.arange(nf), slab[:nf])))
+    parity = slab[:nf] & 1
+    assert np.array_equal(order, np.lexsort((np.arange(nf), slab[:nf], parity)))
+    assert search.even_rows == (parity == 0).sum() and 0 < search.even_rows < nf

@@ -13,12 +13,13 @@ partner (Newton's third law for the forces; the continuity and diffusion terms a
 too), so each pair is computed once.
 
 Slabs make that scatter safe on several threads and the same on any number of them: a slab is
-a band ``slab_width`` (at least the list radius) wide along x, at the build, so a row's
-partners lie in its own slab or the next. A pass visits the slabs of even number in one launch
-and those of odd number in the next, each slab's rows in index order by one thread: two slabs
-of one launch never write to the same particle, and every particle receives its shares in one
-order, fixed by the positions at the build alone (the same on 1 or N threads, on 1 or K ranks,
-in a restart)."""
+a band as wide as the list radius along x, at the build, so a row's partners lie in its own
+slab or the next. A pass visits the slabs of even number in one launch and those of odd number
+in the next, each slab's rows in index order by one thread: two slabs of one launch never write
+to the same particle, and every particle receives its shares in one order, fixed by the
+positions at the build alone (the same on 1 or N threads, on 1 or K ranks, in a restart). The
+rows are sorted by (parity, slab, index), so that each launch covers the rows of its parity
+alone and its chunks of rows cost alike."""
 
 import functools
 
@@ -31,7 +32,8 @@ from .loop import Neighbours, follows
 @functools.cache
 def list_kernels(T):
     V = vector_type(T)
-    bias, base = wp.int64(1 << 30), wp.int64(1 << 31)  # made here: in a kernel, int32 literals
+    # made here: in a kernel, int32 literals
+    odd, bias, base = wp.int64(1 << 30), wp.int64(1 << 29), wp.int64(1 << 31)
 
     @wp.func
     def listed(nb: Neighbours, i: int, j: int, xi: V, xj: V, radius2: T) -> bool:
@@ -42,14 +44,28 @@ def list_kernels(T):
     def slabs(offset: int, x: wp.array(dtype=V), width: T, slab: wp.array(dtype=wp.int32),
               keys: wp.array(dtype=wp.int64), rows: wp.array(dtype=wp.int32)):
         """Each particle's slab (the band floor(x / width) along x) and, for the moving ones,
-        the key (slab, index), slab + 2^30 in base 2^31 (non-negative), that sorts the rows into
-        the order the passes visit them."""
+        the key (parity, slab, index) that sorts the rows into the order the passes visit them:
+        parity 2^30 + slab + 2^29 (non-negative for |slab| < 2^29), then the index, in base
+        2^31."""
         i = wp.tid() + offset
         s = wp.int32(wp.floor(x[i][0] / width))
         slab[i] = s
         if i < keys.shape[0] // 2:
-            keys[i] = (wp.int64(s) + bias) * base + wp.int64(i)
+            keys[i] = (wp.int64(s & 1) * odd + wp.int64(s) + bias) * base + wp.int64(i)
             rows[i] = i
+
+    @wp.kernel(enable_backward=False)
+    def even_rows(offset: int, nb: Neighbours, count: int, out: wp.array(dtype=wp.int32)):
+        """How many of the ``count`` sorted rows lie in even slabs (they come first)."""
+        lo = int(0)
+        hi = count
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if (nb.slab[nb.rows[mid]] & 1) == 0:
+                lo = mid + 1
+            else:
+                hi = mid
+        out[0] = lo
 
     @wp.kernel(enable_backward=False)
     def count(offset: int, grid: wp.uint64, nb: Neighbours, x: wp.array(dtype=V), radius: T,
@@ -85,14 +101,11 @@ def list_kernels(T):
                     b -= 1
                 index[b + 1] = value
 
-    return slabs, count, fill
+    return slabs, even_rows, count, fill
 
 
 @wp.func
-def slab_start(nb: Neighbours, t: int, parity: int) -> bool:
-    """Whether visiting position t of ``nb.rows`` begins a slab of this ``parity`` (0 even, 1
-    odd): the row is the first of its slab in the visiting order."""
-    s = nb.slab[nb.rows[t]]
-    if (s & 1) != parity:
-        return False
-    return t == 0 or nb.slab[nb.rows[t - 1]] != s
+def slab_start(nb: Neighbours, t: int) -> bool:
+    """Whether position t of ``nb.rows`` begins a slab: its row is the first of its slab in the
+    visiting order."""
+    return t == 0 or nb.slab[nb.rows[t - 1]] != nb.slab[nb.rows[t]]

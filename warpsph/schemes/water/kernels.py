@@ -212,8 +212,8 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
     """The fluid's one neighbour pass. Over the grid: a gather kernel over the fluid, each
     particle summing all its neighbours. Over a (half) Verlet list: ``(start, slabs)``, the
     kernel that sets D rho/Dt = 0 and dv/dt = g, then the one that visits the slabs of one
-    parity (:mod:`warpsph.kernels.lists`), launched for the even ones and then the odd ones:
-    each pair once, its partner's share added to the partner."""
+    parity (:mod:`warpsph.kernels.lists`), launched over the rows of the even ones and then
+    over those of the odd ones: each pair once, its partner's share added to the partner."""
     symmetric = iterator == "list"
     sm = smoothing(kind, dim, T)
     norm = sm.norm
@@ -259,12 +259,14 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
         p.accel[i] = params.gravity
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
-    def fluid_slabs(offset: int, parity: int, nb: Neighbours, p: Particles, params: Params):
+    def fluid_slabs(offset: int, stop: int, nb: Neighbours, p: Particles, params: Params):
+        """The slabs that begin in this launch's positions of ``nb.rows`` (a parity's, up to
+        ``stop``), each whole."""
         t = wp.tid() + offset
-        if not slab_start(nb, t, parity):
+        if not slab_start(nb, t):
             return
         s = nb.slab[nb.rows[t]]
-        while t < nb.n_moving and nb.slab[nb.rows[t]] == s:
+        while t < stop and nb.slab[nb.rows[t]] == s:
             i = nb.rows[t]
             me = load(p, params, i)
             sums = loop(nb, p, params, me, i, p.x[i], support * params.h, FluidSums())

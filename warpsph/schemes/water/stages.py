@@ -108,5 +108,7 @@ class FluidPass(_NeighbourStage):
             return
         start, slabs = self.kernel
         launch(start, n, [p, self.params], min_chunk=STREAMING_CHUNK)
-        for parity, site in ((0, "even slabs"), (1, "odd slabs")):
-            launch(slabs, n, [parity, self.search.struct, p, self.params], site=site)
+        even = self.search.even_rows
+        for first, stop, site in ((0, even, "even slabs"), (even, n, "odd slabs")):
+            launch(slabs, stop - first, [stop, self.search.struct, p, self.params], start=first,
+                   site=site)
