@@ -24,7 +24,6 @@ from ...kernels.common import is_ghost, module_name, vector_type
 from ...kernels.lists import slab_start
 from ...kernels.loop import Neighbours, neighbour_loop
 from ...kernels.smoothing import smoothing
-from ...kernels.terms import shared_terms
 from ...particles import particle_struct
 from .particles import FIELDS
 from .terms import water_terms
@@ -140,7 +139,7 @@ def fluid_pair(kind: SmoothingKind, dim: int, T, diffusion: bool, wall_viscosity
     dshape = sm.df
     zero = T(0.0)
     Particles, Params = water_particles(T), water_struct(T)
-    shared, water = shared_terms(T), water_terms(T)
+    water = water_terms(T)
 
     @wp.struct
     class FluidSelf:
@@ -153,6 +152,8 @@ def fluid_pair(kind: SmoothingKind, dim: int, T, diffusion: bool, wall_viscosity
         inv_h: T
         dw_norm: T  # dW/dr = dw_norm f'(r / h)
         k_delta: T  # delta h c0, the diffusion's factor
+        alpha_h: T  # alpha h and eps h^2, the viscosity's
+        eps_h2: T
 
     @wp.struct
     class FluidSums:
@@ -181,10 +182,8 @@ def fluid_pair(kind: SmoothingKind, dim: int, T, diffusion: bool, wall_viscosity
                     z_ji = wp.dot(params.gravity, -dx) * params.rho0_over_b
                     acc.diffusion += water.delta_sph(me.rho, rho_j, m_j / rho_j, factor, z_ji,
                                                      params.rho0)
-            # approaching pairs only: for v_ij . x_ij >= 0, mu = 0 and so Pi_ij = 0 (no branch)
-            mu = shared.monaghan_mu(wp.min(wp.dot(v_ij, dx), zero), r, params.h, params.epsilon)
-            visc = shared.monaghan_viscosity(mu, me.c, p.sound_speed[j], me.rho, rho_j,
-                                             params.alpha, zero)
+            visc = water.viscosity(wp.dot(v_ij, dx), r2, me.c + p.sound_speed[j], me.rho + rho_j,
+                                   me.alpha_h, me.eps_h2)
             if wp.static(not wall_viscosity):
                 if not fluid_j:
                     visc = zero
@@ -234,6 +233,8 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
         me.inv_h = T(1.0) / params.h
         me.dw_norm = norm(me.inv_h) * me.inv_h
         me.k_delta = params.delta * params.h * params.c0
+        me.alpha_h = params.alpha * params.h
+        me.eps_h2 = params.epsilon * params.h * params.h
         return me
 
     if not symmetric:

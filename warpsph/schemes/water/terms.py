@@ -54,6 +54,15 @@ def water_terms(T) -> SimpleNamespace:
         return (rho_j - rho_i - rho0 * seventh_root_minus_one(z_ji)) * factor * volume_j
 
     @wp.func
+    def viscosity(vr: T, r2: T, c_sum: T, rho_sum: T, alpha_h: T, eps_h2: T) -> T:
+        """Monaghan's Pi_ij without beta, -alpha c_ij mu_ij / rho_ij with mu_ij = h v_ij . x_ij /
+        (r^2 + eps h^2) and the pair means c_ij, rho_ij (Monaghan 1992, eqs. 4.1-4.2), for an
+        approaching pair (``vr`` = v_ij . x_ij < 0; 0 for a receding one), in one division:
+        -alpha h (c_i + c_j) min(vr, 0) / ((r^2 + eps h^2) (rho_i + rho_j)); ``alpha_h`` =
+        alpha h, ``eps_h2`` = eps h^2."""
+        return -alpha_h * c_sum * wp.min(vr, T(0.0)) / ((r2 + eps_h2) * rho_sum)
+
+    @wp.func
     def symmetric_pressure(a_i: T, a_j: T, dw: T) -> T:
         """The pressure part of dv_i/dt = -sum_j m_j s_ij x_ij / r,
         s_ij = (P_i / rho_i^2 + P_j / rho_j^2) dW (Monaghan 1994, eq. 2.6), a_i = P_i/rho_i^2."""
@@ -78,5 +87,5 @@ def water_terms(T) -> SimpleNamespace:
     return SimpleNamespace(seventh_root_minus_one=seventh_root_minus_one,
                            wall_repulsion=wall_repulsion,
                            continuity=continuity, delta_sph=delta_sph,
-                           diffusion_factor=diffusion_factor,
+                           diffusion_factor=diffusion_factor, viscosity=viscosity,
                            symmetric_pressure=symmetric_pressure)
