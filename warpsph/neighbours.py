@@ -23,6 +23,7 @@ import numpy as np
 import warp as wp
 
 from .kernels.lists import list_kernels
+from .launch import STREAMING_CHUNK
 from .kernels.loop import Neighbours
 
 MAX_CELLS = {1: 1 << 20, 2: 2048, 3: 160}
@@ -138,11 +139,15 @@ class NeighbourSearch:
             self.counts = wp.zeros(n + 1, dtype=wp.int32, device=dev)
             self.struct.start = wp.zeros(n + 1, dtype=wp.int32, device=dev)
             self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
-            (self.slab_kernel, self.even_kernel, self.count_kernel,
+            (self.slab_kernel, self.colour_kernel, self.reserve_kernel,
              self.fill_kernel) = list_kernels(T)
-            self.even = wp.zeros(1, dtype=wp.int32, device=dev)
-            #: the rows in even slabs, first in ``struct.rows`` (read at each build)
-            self.even_rows = 0
+            self.flags = wp.zeros(3, dtype=wp.int32, device=dev)  # colours' rows, overflow
+            #: where the rows of each colour begin and end in ``struct.rows`` (read at builds)
+            self.colour_rows = (0, 0, 0, 0)
+            #: whether ``struct.count`` holds the counts of the last build, in the particles'
+            #: present order (rooms are reserved from them)
+            self.counted = False
+            self.struct.count = wp.zeros(n, dtype=wp.int32, device=dev)
             self.struct.skin = float(skin)
             self.struct.slab = wp.zeros(n, dtype=wp.int32, device=dev)
             # the radix sort's keys and values, twice the moving rows (its scratch space)
@@ -151,12 +156,13 @@ class NeighbourSearch:
         else:
             self.struct.start = wp.zeros(1, dtype=wp.int32, device=dev)  # no entries
             self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
+            self.struct.count = wp.zeros(0, dtype=wp.int32, device=dev)
             self.struct.slab = wp.zeros(0, dtype=wp.int32, device=dev)
             self.struct.rows = wp.zeros(0, dtype=wp.int32, device=dev)
 
     @property
     def kernels(self) -> list:
-        return ([self.slab_kernel, self.even_kernel, self.count_kernel, self.fill_kernel]
+        return ([self.slab_kernel, self.colour_kernel, self.reserve_kernel, self.fill_kernel]
                 if self.mode == "list" else [])
 
     def invalidate(self) -> None:
@@ -184,7 +190,8 @@ class NeighbourSearch:
         """A new struct with ``changes``: the launches recorded with the old one are not
         replayed with stale fields (warpsph.launch records arguments by identity)."""
         new = Neighbours()
-        for name in ("grid", "start", "index", "capacity", "skin", "n_moving", "slab", "rows"):
+        for name in ("grid", "start", "count", "index", "capacity", "skin", "n_moving", "slab",
+                     "rows"):
             setattr(new, name, changes.get(name, getattr(self.struct, name)))
         self.struct = new
 
@@ -219,21 +226,39 @@ class NeighbourSearch:
         nb = self.struct
         launch(self.slab_kernel, self.n, [x, radius, nb.slab, self.row_keys, nb.rows])
         wp.utils.radix_sort_pairs(self.row_keys, nb.rows, self.n_moving)
-        launch(self.even_kernel, 1, [nb, self.n_moving, self.even], split=False)
-        self.even_rows = int(self.even.numpy()[0])  # the launches' ranges: one int per build
-        for g, start, count in rows:
-            launch(self.count_kernel, count, [g.id, nb, x, radius, self.counts], start=start)
-        wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)
+        launch(self.colour_kernel, 1, [nb, self.n_moving, self.flags], split=False)
+
+        def fill(capacity: int) -> None:
+            for g, start, count in rows:
+                launch(self.fill_kernel, count, [g.id, self.struct, x, radius, capacity,
+                                                 self.flags], start=start)
+
+        def reserve() -> None:
+            launch(self.reserve_kernel, self.n, [self.struct.count, self.counts],
+                   min_chunk=STREAMING_CHUNK)
+            wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)
+
+        if not self.counted:
+            fill(0)  # counts only
+        reserve()
         if self.struct.capacity == 0:  # the first build: its size, read once
             self.reserve(int(self.struct.start.numpy()[self.n]))
-        for g, start, count in rows:
-            launch(self.fill_kernel, count,
-                   [g.id, self.struct, x, radius, self.struct.start, self.struct.capacity,
-                    self.struct.index], start=start)
+        fill(self.struct.capacity)
+        flags = self.flags.numpy()  # one read per build: the launches' ranges, the overflow
+        self.colour_rows = (0, int(flags[0]), int(flags[1]), self.n_moving)
+        if flags[2]:  # a row outgrew its room: room for the counts just taken, and again
+            reserve()
+            fill(self.struct.capacity)
+        self.counted = True
         if not self.resuming:
             wp.copy(p.x_build, p.x)  # the particles' field, for the step report's displacement
         self.stale = self.resuming = False
         self.builds += 1
+
+    def sorted(self) -> None:
+        """The particles were sorted: which of a pair's two rows holds it (the smaller index's)
+        changed, so the next build counts its rows before it reserves their room."""
+        self.counted = False
 
     def rebuild_due(self, summary) -> bool | None:
         """With a list: whether the step report makes the next step rebuild it (a sort or a new

@@ -247,6 +247,7 @@ class Simulation:
     def sort(self, lower, upper) -> None:
         """Sort by cell (on several ranks: the halo follows, and the keys are kept)."""
         self.order.sort(self.particles, lower, upper)
+        self.scheme.neighbours.sorted()
         if self.domain is not None and self.order.every:
             order, self.keys = self.order.last_order()
             self.scheme.halo.permute(order)

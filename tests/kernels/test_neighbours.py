@@ -85,8 +85,9 @@ def test_a_walls_list_holds_only_the_fluid():
     fluid's rows list the walls within reach."""
     _, scheme, model = evaluate("list")
     start = scheme.neighbours.struct.start.numpy()
+    count = scheme.neighbours.struct.count.numpy()
     index = scheme.neighbours.struct.index.numpy()
-    rows = [index[start[i]:start[i + 1]] for i in range(model.n)]
+    rows = [index[start[i]:start[i] + count[i]] for i in range(model.n)]
     assert all((row < model.n_fluid).all() for row in rows[model.n_fluid:])
     assert any(len(row) for row in rows[model.n_fluid:])  # walls next to the water see it
     assert any((row >= model.n_fluid).any() for row in rows[:model.n_fluid])
@@ -95,14 +96,15 @@ def test_a_walls_list_holds_only_the_fluid():
 @pytest.mark.parametrize("dim", [2, 3])
 def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     """Each pair of fluid particles within the list radius is on exactly one row, that of the
-    one earlier in (slab, index) order; each fluid-wall pair on the fluid's row; a row's fluid
-    partners lie in its own slab or the next (so that the pass over the even slabs, then the odd
-    ones, never has two slabs writing to the same particle); the visiting order holds every
-    fluid row once, by (slab, index)."""
+    one with the smaller index; each fluid-wall pair on the fluid's row; a row's fluid partners
+    lie in its own slab or the two beside it (so that a pass over the slabs of one colour, their
+    number modulo 3, never has two slabs writing to the same particle); the visiting order
+    holds every fluid row once, by (colour, slab, index)."""
     _, scheme, model = evaluate("list", dim=dim)
     search = scheme.neighbours
     nb, n, nf = search.struct, model.n, model.n_fluid
-    start, index, slab = nb.start.numpy(), nb.index.numpy(), nb.slab.numpy()
+    start, count, index = nb.start.numpy(), nb.count.numpy(), nb.index.numpy()
+    slab = nb.slab.numpy()
     model2, scheme2, p, ic = water_state(dim, seed=3, neighbours=NeighbourMode("list"))
     x = p.x.numpy()
     reach = search.radius + search.skin
@@ -110,12 +112,12 @@ def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     d = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=-1)
     listed = np.zeros((n, n), dtype=int)
     for i in range(n):
-        listed[i, index[start[i]:start[i + 1]]] += 1
+        assert count[i] <= start[i + 1] - start[i]  # the row fits its room
+        listed[i, index[start[i]:start[i] + count[i]]] += 1
     fluid = np.arange(n) < nf
     near = (d < reach) & ~np.eye(n, dtype=bool)
     both = near & fluid[:, None] & fluid[None, :]
-    first = (slab[:, None] < slab[None, :]) | ((slab[:, None] == slab[None, :])
-                                               & (np.arange(n)[:, None] < np.arange(n)[None, :]))
+    first = np.arange(n)[:, None] < np.arange(n)[None, :]
     assert both.sum() > 10 * nf  # a real neighbourhood
     assert np.array_equal(listed[both], first[both].astype(int))  # once, on the first's row
     assert (listed + listed.T)[both].max() == 1
@@ -123,8 +125,32 @@ def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     assert np.array_equal(listed[nf:, :nf], near[nf:, :nf].astype(int))  # wall rows: fluid
     assert not listed[nf:, nf:].any()
     rows_i, cols = np.nonzero(listed[:nf, :nf])
-    assert set(slab[cols] - slab[rows_i]) <= {0, 1}
+    assert set(slab[cols] - slab[rows_i]) <= {-1, 0, 1}
     order = nb.rows.numpy()[:nf]
-    parity = slab[:nf] & 1
-    assert np.array_equal(order, np.lexsort((np.arange(nf), slab[:nf], parity)))
-    assert search.even_rows == (parity == 0).sum() and 0 < search.even_rows < nf
+    colour = slab[:nf] % 3
+    assert np.array_equal(order, np.lexsort((np.arange(nf), slab[:nf], colour)))
+    bounds = np.searchsorted(colour[order], [0, 1, 2, 3])
+    assert search.colour_rows == tuple(bounds) and len(set(bounds)) == 4  # three colours
+
+
+def test_rows_that_outgrew_their_room_are_filled_again():
+    """A rebuild reserves each row's room from the last build's counts; where the fluid was
+    compressed since (more candidates per row), the fill overflows, and the build fills again
+    into room for the counts just taken: the list is whole, and gives the grid's results."""
+    results = {}
+    for mode in ("grid", "list"):
+        model, scheme, p, ic = water_state(2, seed=3, neighbours=NeighbourMode(mode))
+        x = p.x.numpy().copy()
+        fluid = slice(0, model.n_fluid)
+        centre = x[fluid].mean(axis=0)
+        x[fluid] = centre + 0.8 * (x[fluid] - centre)  # 1.56x the particles per area
+        p.x.assign(x)
+        scheme.neighbours.invalidate()
+        for name in ("neighbours", *STAGES):
+            scheme.stage(name)(p)
+        results[mode] = {name: getattr(p, name).numpy().copy() for name in OUTPUTS}
+    search = scheme.neighbours
+    assert search.builds == 2 and search.flags.numpy()[2] == 1  # the second build overflowed
+    start, count = search.struct.start.numpy(), search.struct.count.numpy()
+    assert (count <= np.diff(start)).all()
+    assert_same(results["grid"], results["list"], model.n_fluid)

@@ -1,25 +1,32 @@
-"""Building a half Verlet list (CSR) over the hash grid: each particle's slab, a count pass, an
-exclusive scan, a fill pass that also sorts each particle's candidates by index (so the order
-of a pair sum does not depend on when the list was built, and a restart repeats it bit for
-bit), and the order in which the passes visit the rows.
+"""Building a half Verlet list (CSR) over the hash grid: each particle's slab, the order in
+which the passes visit the rows, and one fill pass into rows reserved from the counts of the
+last build (each count plus an eighth plus 2; an exclusive scan gives the rows' starts): the
+fill writes each row's candidates, sorted by index (so the order of a pair sum does not depend
+on when the list was built, and a restart repeats it bit for bit), and its count. A row whose
+candidates outgrew its room sets a flag; the build then reserves again from the counts just
+taken and fills once more, so a list is always whole. The first build (and the one after a
+sort) counts first, with a fill into no room.
 
 The rows of fixed particles (the walls, at ``i >= n_moving``) hold only moving candidates: no
 pass sums a pair of two fixed particles (the walls' pass, Adami et al. 2012 eq. 27, sums the
 fluid), and in 3-D, where most particles are walls, their rows were most of the list. The rows
 of moving particles hold every fixed candidate and half of the moving ones: a pair of moving
-particles is on the row of the one earlier in (slab, index) order
+particles is on the row of the one with the smaller index
 (:func:`warpsph.kernels.loop.follows`), and a pass adds the partner's share of the pair to the
 partner (Newton's third law for the forces; the continuity and diffusion terms are symmetric
 too), so each pair is computed once.
 
 Slabs make that scatter safe on several threads and the same on any number of them: a slab is
 a band as wide as the list radius along x, at the build, so a row's partners lie in its own
-slab or the next. A pass visits the slabs of even number in one launch and those of odd number
-in the next, each slab's rows in index order by one thread: two slabs of one launch never write
-to the same particle, and every particle receives its shares in one order, fixed by the
-positions at the build alone (the same on 1 or N threads, on 1 or K ranks, in a restart). The
-rows are sorted by (parity, slab, index), so that each launch covers the rows of its parity
-alone and its chunks of rows cost alike."""
+slab or the two beside it. A pass visits the slabs of number 0 modulo 3 in one launch, then
+those of 1, then those of 2 (their colours), each slab's rows in index order by one thread: two
+slabs of one launch are three apart and never write to the same particle, and every particle
+receives its shares in one order, fixed by the positions at the build and the indices alone
+(the same on 1 or N threads, on 1 or K ranks, in a restart). The rows are sorted by (colour,
+slab, index), so that each launch covers the rows of its colour alone and its chunks of rows
+cost alike. (With the slab deciding the row of a pair too, two colours would do, but a row's
+length would jump whenever a particle crossed a slab's edge, and rooms reserved from the last
+counts would overflow at nearly every build: 575 of the main job's 656.)"""
 
 import functools
 
@@ -33,7 +40,7 @@ from .loop import Neighbours, follows
 def list_kernels(T):
     V = vector_type(T)
     # made here: in a kernel, int32 literals
-    odd, bias, base = wp.int64(1 << 30), wp.int64(1 << 29), wp.int64(1 << 31)
+    colour_base, bias, base = wp.int64(1 << 29), wp.int64(1 << 28), wp.int64(1 << 31)
 
     @wp.func
     def listed(nb: Neighbours, i: int, j: int, xi: V, xj: V, radius2: T) -> bool:
@@ -44,64 +51,75 @@ def list_kernels(T):
     def slabs(offset: int, x: wp.array(dtype=V), width: T, slab: wp.array(dtype=wp.int32),
               keys: wp.array(dtype=wp.int64), rows: wp.array(dtype=wp.int32)):
         """Each particle's slab (the band floor(x / width) along x) and, for the moving ones,
-        the key (parity, slab, index) that sorts the rows into the order the passes visit them:
-        parity 2^30 + slab + 2^29 (non-negative for |slab| < 2^29), then the index, in base
+        the key (colour, slab, index) that sorts the rows into the order the passes visit them:
+        colour 2^29 + slab + 2^28 (non-negative for |slab| < 2^28), then the index, in base
         2^31."""
         i = wp.tid() + offset
         s = wp.int32(wp.floor(x[i][0] / width))
         slab[i] = s
         if i < keys.shape[0] // 2:
-            keys[i] = (wp.int64(s & 1) * odd + wp.int64(s) + bias) * base + wp.int64(i)
+            keys[i] = ((wp.int64(colour(s)) * colour_base + wp.int64(s) + bias) * base
+                       + wp.int64(i))
             rows[i] = i
 
     @wp.kernel(enable_backward=False)
-    def even_rows(offset: int, nb: Neighbours, count: int, out: wp.array(dtype=wp.int32)):
-        """How many of the ``count`` sorted rows lie in even slabs (they come first)."""
-        lo = int(0)
-        hi = count
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if (nb.slab[nb.rows[mid]] & 1) == 0:
-                lo = mid + 1
-            else:
-                hi = mid
-        out[0] = lo
+    def colour_rows(offset: int, nb: Neighbours, count: int, out: wp.array(dtype=wp.int32)):
+        """Where the rows of colours 1 and 2 begin among the ``count`` sorted rows, into
+        ``out[0]`` and ``out[1]``; ``out[2]``, the fill's overflow flag, cleared."""
+        for c in range(1, 3):
+            lo = int(0)
+            hi = count
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if colour(nb.slab[nb.rows[mid]]) < c:
+                    lo = mid + 1
+                else:
+                    hi = mid
+            out[c - 1] = lo
+        out[2] = 0
 
     @wp.kernel(enable_backward=False)
-    def count(offset: int, grid: wp.uint64, nb: Neighbours, x: wp.array(dtype=V), radius: T,
-              counts: wp.array(dtype=wp.int32)):
+    def reserve(offset: int, counts: wp.array(dtype=wp.int32), room: wp.array(dtype=wp.int32)):
+        """Each row's room: its last count plus an eighth plus 2."""
         i = wp.tid() + offset
+        room[i] = counts[i] + counts[i] // 8 + 2
+
+    @wp.kernel(enable_backward=False)
+    def fill(offset: int, grid: wp.uint64, nb: Neighbours, x: wp.array(dtype=V), radius: T,
+             capacity: int, flags: wp.array(dtype=wp.int32)):
+        """Row i's candidates into its room (none where it lies beyond ``capacity``), sorted, and
+        their count; ``flags[2]`` = 1 where a row's candidates outgrew its room."""
+        i = wp.tid() + offset
+        first = nb.start[i]
+        room = int(0)
+        if nb.start[i + 1] <= capacity:
+            room = nb.start[i + 1] - first
         xi = x[i]
         radius2 = radius * radius
         c = int(0)
         for j in wp.hash_grid_query(grid, xi, radius):
             if listed(nb, i, j, xi, x[j], radius2):
+                if c < room:
+                    nb.index[first + c] = j
                 c += 1
-        counts[i] = c
+        nb.count[i] = c
+        if c > room and room > 0:
+            flags[2] = 1
+        for a in range(first + 1, first + wp.min(c, room)):  # insertion sort: a few dozen,
+            value = nb.index[a]                                # nearly sorted
+            b = a - 1
+            while b >= first and nb.index[b] > value:
+                nb.index[b + 1] = nb.index[b]
+                b -= 1
+            nb.index[b + 1] = value
 
-    @wp.kernel(enable_backward=False)
-    def fill(offset: int, grid: wp.uint64, nb: Neighbours, x: wp.array(dtype=V), radius: T,
-             start: wp.array(dtype=wp.int32), capacity: int, index: wp.array(dtype=wp.int32)):
-        i = wp.tid() + offset
-        first = start[i]
-        stop = start[i + 1]
-        if stop <= capacity:
-            xi = x[i]
-            radius2 = radius * radius
-            k = first
-            for j in wp.hash_grid_query(grid, xi, radius):
-                if listed(nb, i, j, xi, x[j], radius2):
-                    index[k] = j
-                    k += 1
-            for a in range(first + 1, stop):  # insertion sort: a few dozen, nearly sorted
-                value = index[a]
-                b = a - 1
-                while b >= first and index[b] > value:
-                    index[b + 1] = index[b]
-                    b -= 1
-                index[b + 1] = value
+    return slabs, colour_rows, reserve, fill
 
-    return slabs, even_rows, count, fill
+
+@wp.func
+def colour(slab: int) -> int:
+    """A slab's colour: its number modulo 3, in [0, 3) for negative numbers too."""
+    return ((slab % 3) + 3) % 3
 
 
 @wp.func

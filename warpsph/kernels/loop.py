@@ -11,7 +11,7 @@ for every candidate j with r_ij < radius (``me`` holds what the kernel loaded of
 - ``"grid"``: the hash grid's query, rebuilt every step (a superset of the neighbours: every
   particle in the cells overlapping the query box, i itself included);
 - ``"list"``: a Verlet list (:class:`Neighbours`, CSR: the candidates of i are
-  ``index[start[i]:start[i+1]]``, every j within the list radius, the pass radius plus a skin,
+  ``index[start[i]:start[i] + count[i]]``, every j within the list radius, the pass radius plus a skin,
   when it was built, in increasing j), reused while no particle has moved more than half the
   skin. It is a *half* list for the moving particles: each pair of moving particles is on one
   of their rows only (:func:`follows`), so a pass over it computes a pair once and its pair
@@ -35,9 +35,10 @@ from .common import vector_type
 @wp.struct
 class Neighbours:
     grid: wp.uint64  # the hash grid (the list's build, in "list" mode)
-    start: wp.array(dtype=wp.int32)  # CSR offsets, n + 1 ("list" mode)
+    start: wp.array(dtype=wp.int32)  # CSR offsets of the rows' room, n + 1 ("list" mode)
+    count: wp.array(dtype=wp.int32)  # the candidates of each row, at most its room
     index: wp.array(dtype=wp.int32)  # the candidates, by particle
-    capacity: int  # entries of index that hold candidates
+    capacity: int  # entries of index that hold rows
     skin: wp.float32  # the list radius less the pass radius, as a float32
     n_moving: int  # the moving particles come first
     slab: wp.array(dtype=wp.int32)  # each particle's slab at the build ("list" mode)
@@ -47,13 +48,10 @@ class Neighbours:
 @wp.func
 def follows(nb: Neighbours, i: int, j: int) -> bool:
     """Whether j is on i's row of a half list: a fixed particle on a moving row and a moving one
-    on a fixed row always; of two moving particles, the one later in (slab, index) order on
-    the other's row."""
+    on a fixed row always; of two moving particles, the later (j > i) on the earlier's row."""
     if i >= nb.n_moving or j >= nb.n_moving:
         return (i < nb.n_moving) != (j < nb.n_moving)
-    si = nb.slab[i]
-    sj = nb.slab[j]
-    return sj > si or (sj == si and j > i)
+    return j > i
 
 
 @functools.cache
@@ -71,8 +69,8 @@ def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid"):
         radius2 = radius * radius
         if wp.static(listed):
             first = nb.start[i]
-            stop = nb.start[i + 1]
-            if stop <= nb.capacity:
+            stop = first + nb.count[i]
+            if nb.start[i + 1] <= nb.capacity:
                 for k in range(first, stop):
                     j = nb.index[k]
                     dx = xi - p.x[j]

@@ -211,8 +211,8 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
     """The fluid's one neighbour pass. Over the grid: a gather kernel over the fluid, each
     particle summing all its neighbours. Over a (half) Verlet list: ``(start, slabs)``, the
     kernel that sets D rho/Dt = 0 and dv/dt = g, then the one that visits the slabs of one
-    parity (:mod:`warpsph.kernels.lists`), launched over the rows of the even ones and then
-    over those of the odd ones: each pair once, its partner's share added to the partner."""
+    colour (:mod:`warpsph.kernels.lists`), launched over the rows of each colour in turn: each
+    pair once, its partner's share added to the partner."""
     symmetric = iterator == "list"
     sm = smoothing(kind, dim, T)
     norm = sm.norm
@@ -261,7 +261,7 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
     def fluid_slabs(offset: int, stop: int, nb: Neighbours, p: Particles, params: Params):
-        """The slabs that begin in this launch's positions of ``nb.rows`` (a parity's, up to
+        """The slabs that begin in this launch's positions of ``nb.rows`` (a colour's, up to
         ``stop``), each whole."""
         t = wp.tid() + offset
         if not slab_start(nb, t):

@@ -108,7 +108,8 @@ class FluidPass(_NeighbourStage):
             return
         start, slabs = self.kernel
         launch(start, n, [p, self.params], min_chunk=STREAMING_CHUNK)
-        even = self.search.even_rows
-        for first, stop, site in ((0, even, "even slabs"), (even, n, "odd slabs")):
+        bounds = self.search.colour_rows
+        for colour in range(3):
+            first, stop = bounds[colour], bounds[colour + 1]
             launch(slabs, stop - first, [stop, self.search.struct, p, self.params], start=first,
-                   site=site)
+                   site=f"slabs of colour {colour}")
