@@ -141,7 +141,7 @@ class NeighbourSearch:
             self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
             (self.slab_kernel, self.colour_kernel, self.reserve_kernel,
              self.fill_kernel) = list_kernels(T)
-            self.flags = wp.zeros(3, dtype=wp.int32, device=dev)  # colours' rows, overflow
+            self.flags = wp.zeros(2, dtype=wp.int32, device=dev)  # odd slabs' rows, overflow
             #: where the rows of each colour begin and end in ``struct.rows`` (read at builds)
             self.colour_rows = (0, 0, 0, 0)
             #: whether ``struct.count`` holds the counts of the last build, in the particles'
@@ -245,8 +245,8 @@ class NeighbourSearch:
             self.reserve(int(self.struct.start.numpy()[self.n]))
         fill(self.struct.capacity)
         flags = self.flags.numpy()  # one read per build: the launches' ranges, the overflow
-        self.colour_rows = (0, int(flags[0]), int(flags[1]), self.n_moving)
-        if flags[2]:  # a row outgrew its room: room for the counts just taken, and again
+        self.colour_rows = (0, int(flags[0]), self.n_moving)
+        if flags[1]:  # a row outgrew its room: room for the counts just taken, and again
             reserve()
             fill(self.struct.capacity)
         self.counted = True

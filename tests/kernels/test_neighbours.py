@@ -96,10 +96,10 @@ def test_a_walls_list_holds_only_the_fluid():
 @pytest.mark.parametrize("dim", [2, 3])
 def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     """Each pair of fluid particles within the list radius is on exactly one row, that of the
-    one with the smaller index; each fluid-wall pair on the fluid's row; a row's fluid partners
-    lie in its own slab or the two beside it (so that a pass over the slabs of one colour, their
-    number modulo 3, never has two slabs writing to the same particle); the visiting order
-    holds every fluid row once, by (colour, slab, index)."""
+    one earlier in (slab, index) order; each fluid-wall pair on the fluid's row; a row's fluid
+    partners lie in its own slab or the next (so that a pass over the even slabs, then one over
+    the odd ones, never has two slabs writing to the same particle); the visiting order holds
+    every fluid row once, by (colour = slab parity, slab, index)."""
     _, scheme, model = evaluate("list", dim=dim)
     search = scheme.neighbours
     nb, n, nf = search.struct, model.n, model.n_fluid
@@ -117,7 +117,8 @@ def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     fluid = np.arange(n) < nf
     near = (d < reach) & ~np.eye(n, dtype=bool)
     both = near & fluid[:, None] & fluid[None, :]
-    first = np.arange(n)[:, None] < np.arange(n)[None, :]
+    first = (slab[:, None] < slab[None, :]) | ((slab[:, None] == slab[None, :])
+                                               & (np.arange(n)[:, None] < np.arange(n)[None, :]))
     assert both.sum() > 10 * nf  # a real neighbourhood
     assert np.array_equal(listed[both], first[both].astype(int))  # once, on the first's row
     assert (listed + listed.T)[both].max() == 1
@@ -125,12 +126,12 @@ def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     assert np.array_equal(listed[nf:, :nf], near[nf:, :nf].astype(int))  # wall rows: fluid
     assert not listed[nf:, nf:].any()
     rows_i, cols = np.nonzero(listed[:nf, :nf])
-    assert set(slab[cols] - slab[rows_i]) <= {-1, 0, 1}
+    assert set(slab[cols] - slab[rows_i]) <= {0, 1}
     order = nb.rows.numpy()[:nf]
-    colour = slab[:nf] % 3
+    colour = slab[:nf] & 1
     assert np.array_equal(order, np.lexsort((np.arange(nf), slab[:nf], colour)))
-    bounds = np.searchsorted(colour[order], [0, 1, 2, 3])
-    assert search.colour_rows == tuple(bounds) and len(set(bounds)) == 4  # three colours
+    bounds = np.searchsorted(colour[order], [0, 1, 2])
+    assert search.colour_rows == tuple(bounds) and len(set(bounds)) == 3  # both colours
 
 
 def test_rows_that_outgrew_their_room_are_filled_again():
@@ -150,7 +151,7 @@ def test_rows_that_outgrew_their_room_are_filled_again():
             scheme.stage(name)(p)
         results[mode] = {name: getattr(p, name).numpy().copy() for name in OUTPUTS}
     search = scheme.neighbours
-    assert search.builds == 2 and search.flags.numpy()[2] == 1  # the second build overflowed
+    assert search.builds == 2 and search.flags.numpy()[1] == 1  # the second build overflowed
     start, count = search.struct.start.numpy(), search.struct.count.numpy()
     assert (count <= np.diff(start)).all()
     assert_same(results["grid"], results["list"], model.n_fluid)

@@ -1,32 +1,33 @@
 """Building a half Verlet list (CSR) over the hash grid: each particle's slab, the order in
 which the passes visit the rows, and one fill pass into rows reserved from the counts of the
-last build (each count plus an eighth plus 2; an exclusive scan gives the rows' starts): the
+last build (each count plus a quarter plus 4; an exclusive scan gives the rows' starts): the
 fill writes each row's candidates, sorted by index (so the order of a pair sum does not depend
 on when the list was built, and a restart repeats it bit for bit), and its count. A row whose
 candidates outgrew its room sets a flag; the build then reserves again from the counts just
 taken and fills once more, so a list is always whole. The first build (and the one after a
-sort) counts first, with a fill into no room.
+sort, which moves the indices) counts first, with a fill into no room. In the main job 12 of
+the 253 builds that reserved from counts filled twice (with an eighth plus 2: 178).
 
 The rows of fixed particles (the walls, at ``i >= n_moving``) hold only moving candidates: no
 pass sums a pair of two fixed particles (the walls' pass, Adami et al. 2012 eq. 27, sums the
 fluid), and in 3-D, where most particles are walls, their rows were most of the list. The rows
 of moving particles hold every fixed candidate and half of the moving ones: a pair of moving
-particles is on the row of the one with the smaller index
+particles is on the row of the one earlier in (slab, index) order
 (:func:`warpsph.kernels.loop.follows`), and a pass adds the partner's share of the pair to the
 partner (Newton's third law for the forces; the continuity and diffusion terms are symmetric
 too), so each pair is computed once.
 
 Slabs make that scatter safe on several threads and the same on any number of them: a slab is
 a band as wide as the list radius along x, at the build, so a row's partners lie in its own
-slab or the two beside it. A pass visits the slabs of number 0 modulo 3 in one launch, then
-those of 1, then those of 2 (their colours), each slab's rows in index order by one thread: two
-slabs of one launch are three apart and never write to the same particle, and every particle
-receives its shares in one order, fixed by the positions at the build and the indices alone
-(the same on 1 or N threads, on 1 or K ranks, in a restart). The rows are sorted by (colour,
-slab, index), so that each launch covers the rows of its colour alone and its chunks of rows
-cost alike. (With the slab deciding the row of a pair too, two colours would do, but a row's
-length would jump whenever a particle crossed a slab's edge, and rooms reserved from the last
-counts would overflow at nearly every build: 575 of the main job's 656.)"""
+slab or the next. A pass visits the slabs of even number in one launch and those of odd number
+in the next (their colours), each slab's rows in index order by one thread: two slabs of one
+launch never write to the same particle, and every particle receives its shares in one order,
+fixed by the positions at the build and the indices alone (the same on 1 or N threads, on 1 or
+K ranks, in a restart). The rows are sorted by (colour, slab, index), so that each launch
+covers the rows of its colour alone and its chunks of rows cost alike. (Pairs by index alone
+would need three colours, slabs 0, 1, 2 modulo 3, as a row's partners would lie in the slabs on
+both sides: a third of the rows a launch, which in the main job was too few to split over 2
+threads, 3.13-3.18 ms a step against 2.68-2.90 with two.)"""
 
 import functools
 
@@ -40,7 +41,7 @@ from .loop import Neighbours, follows
 def list_kernels(T):
     V = vector_type(T)
     # made here: in a kernel, int32 literals
-    colour_base, bias, base = wp.int64(1 << 29), wp.int64(1 << 28), wp.int64(1 << 31)
+    colour_base, bias, base = wp.int64(1 << 29), wp.int64(1 << 28), wp.int64(1 << 31)  # keys
 
     @wp.func
     def listed(nb: Neighbours, i: int, j: int, xi: V, xj: V, radius2: T) -> bool:
@@ -64,31 +65,30 @@ def list_kernels(T):
 
     @wp.kernel(enable_backward=False)
     def colour_rows(offset: int, nb: Neighbours, count: int, out: wp.array(dtype=wp.int32)):
-        """Where the rows of colours 1 and 2 begin among the ``count`` sorted rows, into
-        ``out[0]`` and ``out[1]``; ``out[2]``, the fill's overflow flag, cleared."""
-        for c in range(1, 3):
-            lo = int(0)
-            hi = count
-            while lo < hi:
-                mid = (lo + hi) // 2
-                if colour(nb.slab[nb.rows[mid]]) < c:
-                    lo = mid + 1
-                else:
-                    hi = mid
-            out[c - 1] = lo
-        out[2] = 0
+        """Where the rows of colour 1 (the odd slabs) begin among the ``count`` sorted rows,
+        into ``out[0]``; ``out[1]``, the fill's overflow flag, cleared."""
+        lo = int(0)
+        hi = count
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if colour(nb.slab[nb.rows[mid]]) == 0:
+                lo = mid + 1
+            else:
+                hi = mid
+        out[0] = lo
+        out[1] = 0
 
     @wp.kernel(enable_backward=False)
     def reserve(offset: int, counts: wp.array(dtype=wp.int32), room: wp.array(dtype=wp.int32)):
-        """Each row's room: its last count plus an eighth plus 2."""
+        """Each row's room: its last count plus a quarter plus 4."""
         i = wp.tid() + offset
-        room[i] = counts[i] + counts[i] // 8 + 2
+        room[i] = counts[i] + counts[i] // 4 + 4
 
     @wp.kernel(enable_backward=False)
     def fill(offset: int, grid: wp.uint64, nb: Neighbours, x: wp.array(dtype=V), radius: T,
              capacity: int, flags: wp.array(dtype=wp.int32)):
         """Row i's candidates into its room (none where it lies beyond ``capacity``), sorted, and
-        their count; ``flags[2]`` = 1 where a row's candidates outgrew its room."""
+        their count; ``flags[1]`` = 1 where a row's candidates outgrew its room."""
         i = wp.tid() + offset
         first = nb.start[i]
         room = int(0)
@@ -104,7 +104,7 @@ def list_kernels(T):
                 c += 1
         nb.count[i] = c
         if c > room and room > 0:
-            flags[2] = 1
+            flags[1] = 1
         for a in range(first + 1, first + wp.min(c, room)):  # insertion sort: a few dozen,
             value = nb.index[a]                                # nearly sorted
             b = a - 1
@@ -118,8 +118,8 @@ def list_kernels(T):
 
 @wp.func
 def colour(slab: int) -> int:
-    """A slab's colour: its number modulo 3, in [0, 3) for negative numbers too."""
-    return ((slab % 3) + 3) % 3
+    """A slab's colour: 0 for an even number, 1 for an odd one (negative ones too)."""
+    return slab & 1
 
 
 @wp.func

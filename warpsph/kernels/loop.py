@@ -48,10 +48,13 @@ class Neighbours:
 @wp.func
 def follows(nb: Neighbours, i: int, j: int) -> bool:
     """Whether j is on i's row of a half list: a fixed particle on a moving row and a moving one
-    on a fixed row always; of two moving particles, the later (j > i) on the earlier's row."""
+    on a fixed row always; of two moving particles, the one later in (slab, index) order on
+    the other's row."""
     if i >= nb.n_moving or j >= nb.n_moving:
         return (i < nb.n_moving) != (j < nb.n_moving)
-    return j > i
+    si = nb.slab[i]
+    sj = nb.slab[j]
+    return sj > si or (sj == si and j > i)
 
 
 @functools.cache

@@ -32,7 +32,7 @@ class FindNeighbours:
             return (f"half Verlet list of the neighbours within the support "
                     f"{self.search.radius:.4g} + a skin {self.search.skin:.4g} (CSR over a "
                     "wp.HashGrid, each pair of fluid particles on one row, visited in slabs of "
-                    "three colours in turn, a wall's row only the fluid's), rebuilt when a "
+                    "even then odd number, a wall's row only the fluid's), rebuilt when a "
                     "particle may have moved half the skin, after a sort by cell, or when it "
                     "outgrew its capacity")
         return "wp.HashGrid rebuilt over the predicted positions, cell = kernel support"

@@ -109,7 +109,7 @@ class FluidPass(_NeighbourStage):
         start, slabs = self.kernel
         launch(start, n, [p, self.params], min_chunk=STREAMING_CHUNK)
         bounds = self.search.colour_rows
-        for colour in range(3):
+        for colour in range(len(bounds) - 1):
             first, stop = bounds[colour], bounds[colour + 1]
             launch(slabs, stop - first, [stop, self.search.struct, p, self.params], start=first,
                    site=f"slabs of colour {colour}")
