@@ -71,7 +71,7 @@ def run(scene_name: str, sets: list[str], threads: int) -> dict:
         inside = sum(per_step.values())
         return {"steps": report["steps"], "total_ms": total, "stages": per_step,
                 "host_ms": total - inside, "bytes": sim.scheme.bytes_per_particle(),
-                "list_bytes": 4 * sim.scheme.neighbours.struct.capacity / sim.model.n,
+                "list_bytes": sim.scheme.neighbours.nbytes() / sim.model.n,
                 "n": sim.model.n}
 
 
@@ -108,7 +108,8 @@ def main() -> None:
             f"## The water step taken apart: {args.scene}, {n} particles (`water_step.py`)", "",
             f"Machine: {machine()}. Command: `{command}` ({time.strftime('%Y-%m-%d')}). Time per "
             "step of each stage (ms, best of the repeats), the rest of the step's wall time "
-            "being the host's; the memory of the particles' fields and of the Verlet list.",
+            "being the host's; the memory of the particles' fields and of the Verlet list "
+            "(its rows with their room, starts, counts, slabs and visiting order).",
             "", *lines, ""])
 
 

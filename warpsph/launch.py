@@ -29,8 +29,11 @@ import time
 
 import warp as wp
 
-#: Below this many particles per chunk a launch is not split (a hand-off to a helper costs
-#: tens of microseconds).
+#: Below this many particles per chunk a 2-D neighbour loop is not split (a hand-off to a
+#: helper costs tens of microseconds); half that in 3-D, where a particle has about three times
+#: the neighbours (the dam break onto a box, 3960 fluid rows, 2 threads: 9.2-10.2 against
+#: 10.9-11.8 ms a step; in 2-D, 512 split the main job's 1518 wall rows, which then took twice
+#: as long)
 MIN_CHUNK = 1024
 #: The same for streaming kernels (a few loads and stores per particle: the sort's gathers, the
 #: step report): split at 6518 particles, the sort took 5x as long on 2 threads as on 1.
@@ -42,7 +45,7 @@ def pair_loop_chunk(dim: int) -> int:
     neighbours (20-60 in 2-D and 3-D), so a 1-D loop is nearly a streaming kernel: splitting it
     never paid (Sod, 2834 particles: 10.1-10.3 s of stepping on 2 threads split, 6.7-6.9 s
     unsplit, 6.3-6.7 s on 1 thread; 19000 particles: 19.6-20.0 s split, 20.0 s on 1 thread)."""
-    return MIN_CHUNK if dim > 1 else STREAMING_CHUNK
+    return {1: STREAMING_CHUNK, 2: MIN_CHUNK}.get(dim, MIN_CHUNK // 2)
 
 
 def available_cores() -> int:

@@ -165,6 +165,15 @@ class NeighbourSearch:
         return ([self.slab_kernel, self.colour_kernel, self.reserve_kernel, self.fill_kernel]
                 if self.mode == "list" else [])
 
+    def nbytes(self) -> int:
+        """Memory a list holds: its rows (capacity), their starts and counts, the slabs, the
+        visiting order and its sort keys (the radix sort's 2n each), the scan's input."""
+        if self.mode != "list":
+            return 0
+        nb = self.struct
+        arrays = (nb.index, nb.start, nb.count, nb.slab, nb.rows, self.row_keys, self.counts)
+        return sum(a.capacity for a in arrays)
+
     def invalidate(self) -> None:
         self.stale = True
 
