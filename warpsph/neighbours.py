@@ -139,11 +139,8 @@ class NeighbourSearch:
             self.counts = wp.zeros(n + 1, dtype=wp.int32, device=dev)
             self.struct.start = wp.zeros(n + 1, dtype=wp.int32, device=dev)
             self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
-            (self.slab_kernel, self.colour_kernel, self.reserve_kernel,
-             self.fill_kernel) = list_kernels(T)
-            self.flags = wp.zeros(2, dtype=wp.int32, device=dev)  # odd slabs' rows, overflow
-            #: where the rows of each colour begin and end in ``struct.rows`` (read at builds)
-            self.colour_rows = (0, 0, 0, 0)
+            self.slab_kernel, self.reserve_kernel, self.fill_kernel = list_kernels(T)
+            self.flags = wp.zeros(1, dtype=wp.int32, device=dev)  # a row outgrew its room
             #: whether ``struct.count`` holds the counts of the last build, in the particles'
             #: present order (rooms are reserved from them)
             self.counted = False
@@ -162,7 +159,7 @@ class NeighbourSearch:
 
     @property
     def kernels(self) -> list:
-        return ([self.slab_kernel, self.colour_kernel, self.reserve_kernel, self.fill_kernel]
+        return ([self.slab_kernel, self.reserve_kernel, self.fill_kernel]
                 if self.mode == "list" else [])
 
     def nbytes(self) -> int:
@@ -233,18 +230,17 @@ class NeighbourSearch:
             self.moving_grid.build(x[:self.n_moving])
             rows.append((self.moving_grid, self.n_moving, self.n - self.n_moving))
         nb = self.struct
-        launch(self.slab_kernel, self.n, [x, radius, nb.slab, self.row_keys, nb.rows])
+        launch(self.slab_kernel, self.n, [x, radius, nb.slab, self.row_keys, nb.rows, self.flags])
         wp.utils.radix_sort_pairs(self.row_keys, nb.rows, self.n_moving)
-        launch(self.colour_kernel, 1, [nb, self.n_moving, self.flags], split=False)
 
-        def fill(capacity: int) -> None:
+        def fill(capacity: int, again: int = 0) -> None:
             for g, start, count in rows:
                 launch(self.fill_kernel, count, [g.id, self.struct, x, radius, capacity,
-                                                 self.flags], start=start)
+                                                 self.flags, again], start=start)
 
-        def reserve() -> None:
-            launch(self.reserve_kernel, self.n, [self.struct.count, self.counts],
-                   min_chunk=STREAMING_CHUNK)
+        def reserve(again: int = 0) -> None:
+            launch(self.reserve_kernel, self.n, [self.struct.count, self.counts, self.flags,
+                                                 again], min_chunk=STREAMING_CHUNK)
             wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)
 
         if not self.counted:
@@ -253,11 +249,10 @@ class NeighbourSearch:
         if self.struct.capacity == 0:  # the first build: its size, read once
             self.reserve(int(self.struct.start.numpy()[self.n]))
         fill(self.struct.capacity)
-        flags = self.flags.numpy()  # one read per build: the launches' ranges, the overflow
-        self.colour_rows = (0, int(flags[0]), self.n_moving)
-        if flags[1]:  # a row outgrew its room: room for the counts just taken, and again
-            reserve()
-            fill(self.struct.capacity)
+        # where a row outgrew its room, room for the counts just taken, and a second fill
+        # (without one, the scan gives the same starts and the fill returns at once)
+        reserve(again=1)
+        fill(self.struct.capacity, again=1)
         self.counted = True
         if not self.resuming:
             wp.copy(p.x_build, p.x)  # the particles' field, for the step report's displacement

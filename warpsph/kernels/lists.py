@@ -4,8 +4,9 @@ last build (each count plus a quarter plus 4; an exclusive scan gives the rows' 
 fill writes each row's candidates, sorted by index (so the order of a pair sum does not depend
 on when the list was built, and a restart repeats it bit for bit), and its count. A row whose
 candidates outgrew its room sets a flag; the build then reserves again from the counts just
-taken and fills once more, so a list is always whole. The first build (and the one after a
-sort, which moves the indices) counts first, with a fill into no room. In the main job 12 of
+taken and fills once more (launches that do nothing while the flag is clear, so the host never
+waits for it), so a list is always whole. The first build (and the one after a sort, which
+moves the indices) counts first, with a fill into no room. In the main job 12 of
 the 253 builds that reserved from counts filled twice (with an eighth plus 2: 178).
 
 The rows of fixed particles (the walls, at ``i >= n_moving``) hold only moving candidates: no
@@ -23,8 +24,8 @@ slab or the next. A pass visits the slabs of even number in one launch and those
 in the next (their colours), each slab's rows in index order by one thread: two slabs of one
 launch never write to the same particle, and every particle receives its shares in one order,
 fixed by the positions at the build and the indices alone (the same on 1 or N threads, on 1 or
-K ranks, in a restart). The rows are sorted by (colour, slab, index), so that each launch
-covers the rows of its colour alone and its chunks of rows cost alike. (Pairs by index alone
+K ranks, in a restart). The rows are sorted by (colour, slab, index): each launch runs over all
+of them, and the rows of the other colour, a contiguous half, return at once. (Pairs by index alone
 would need three colours, slabs 0, 1, 2 modulo 3, as a row's partners would lie in the slabs on
 both sides: a third of the rows a launch, which in the main job was too few to split over 2
 threads, 3.13-3.18 ms a step against 2.68-2.90 with two.)"""
@@ -50,12 +51,15 @@ def list_kernels(T):
 
     @wp.kernel(enable_backward=False)
     def slabs(offset: int, x: wp.array(dtype=V), width: T, slab: wp.array(dtype=wp.int32),
-              keys: wp.array(dtype=wp.int64), rows: wp.array(dtype=wp.int32)):
+              keys: wp.array(dtype=wp.int64), rows: wp.array(dtype=wp.int32),
+              flags: wp.array(dtype=wp.int32)):
         """Each particle's slab (the band floor(x / width) along x) and, for the moving ones,
         the key (colour, slab, index) that sorts the rows into the order the passes visit them:
         colour 2^29 + slab + 2^28 (non-negative for |slab| < 2^28), then the index, in base
-        2^31."""
+        2^31. Clears the fill's overflow flag."""
         i = wp.tid() + offset
+        if i == 0:
+            flags[0] = 0
         s = wp.int32(wp.floor(x[i][0] / width))
         slab[i] = s
         if i < keys.shape[0] // 2:
@@ -64,32 +68,24 @@ def list_kernels(T):
             rows[i] = i
 
     @wp.kernel(enable_backward=False)
-    def colour_rows(offset: int, nb: Neighbours, count: int, out: wp.array(dtype=wp.int32)):
-        """Where the rows of colour 1 (the odd slabs) begin among the ``count`` sorted rows,
-        into ``out[0]``; ``out[1]``, the fill's overflow flag, cleared."""
-        lo = int(0)
-        hi = count
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if colour(nb.slab[nb.rows[mid]]) == 0:
-                lo = mid + 1
-            else:
-                hi = mid
-        out[0] = lo
-        out[1] = 0
-
-    @wp.kernel(enable_backward=False)
-    def reserve(offset: int, counts: wp.array(dtype=wp.int32), room: wp.array(dtype=wp.int32)):
-        """Each row's room: its last count plus a quarter plus 4."""
+    def reserve(offset: int, counts: wp.array(dtype=wp.int32), room: wp.array(dtype=wp.int32),
+                flags: wp.array(dtype=wp.int32), again: int):
+        """Each row's room: its last count plus a quarter plus 4 (``again``: only if a row
+        outgrew its room, else the rooms stay)."""
         i = wp.tid() + offset
+        if again != 0 and flags[0] == 0:
+            return
         room[i] = counts[i] + counts[i] // 4 + 4
 
     @wp.kernel(enable_backward=False)
     def fill(offset: int, grid: wp.uint64, nb: Neighbours, x: wp.array(dtype=V), radius: T,
-             capacity: int, flags: wp.array(dtype=wp.int32)):
+             capacity: int, flags: wp.array(dtype=wp.int32), again: int):
         """Row i's candidates into its room (none where it lies beyond ``capacity``), sorted, and
-        their count; ``flags[1]`` = 1 where a row's candidates outgrew its room."""
+        their count; ``flags[0]`` = 1 where a row's candidates outgrew its room (``again``: the
+        second fill, only if one did)."""
         i = wp.tid() + offset
+        if again != 0 and flags[0] == 0:
+            return
         first = nb.start[i]
         room = int(0)
         if nb.start[i + 1] <= capacity:
@@ -103,8 +99,8 @@ def list_kernels(T):
                     nb.index[first + c] = j
                 c += 1
         nb.count[i] = c
-        if c > room and room > 0:
-            flags[1] = 1
+        if c > room and room > 0 and again == 0:
+            flags[0] = 1
         for a in range(first + 1, first + wp.min(c, room)):  # insertion sort: a few dozen,
             value = nb.index[a]                                # nearly sorted
             b = a - 1
@@ -113,7 +109,7 @@ def list_kernels(T):
                 b -= 1
             nb.index[b + 1] = value
 
-    return slabs, colour_rows, reserve, fill
+    return slabs, reserve, fill
 
 
 @wp.func

@@ -21,6 +21,7 @@ import warp as wp
 
 from ...config import SmoothingKind
 from ...kernels.common import is_ghost, module_name, vector_type
+from ...kernels.lists import colour as slab_colour
 from ...kernels.lists import slab_start
 from ...kernels.loop import Neighbours, neighbour_loop
 from ...kernels.smoothing import smoothing
@@ -211,7 +212,7 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
     """The fluid's one neighbour pass. Over the grid: a gather kernel over the fluid, each
     particle summing all its neighbours. Over a (half) Verlet list: ``(start, slabs)``, the
     kernel that sets D rho/Dt = 0 and dv/dt = g, then the one that visits the slabs of one
-    colour (:mod:`warpsph.kernels.lists`), launched over the rows of each colour in turn: each
+    colour (:mod:`warpsph.kernels.lists`), launched for each colour in turn over all rows: each
     pair once, its partner's share added to the partner."""
     symmetric = iterator == "list"
     sm = smoothing(kind, dim, T)
@@ -260,14 +261,14 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
         p.accel[i] = params.gravity
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
-    def fluid_slabs(offset: int, stop: int, nb: Neighbours, p: Particles, params: Params):
-        """The slabs that begin in this launch's positions of ``nb.rows`` (a colour's, up to
-        ``stop``), each whole."""
+    def fluid_slabs(offset: int, colour: int, nb: Neighbours, p: Particles, params: Params):
+        """The slabs of this colour that begin in this launch's positions of ``nb.rows``, each
+        whole."""
         t = wp.tid() + offset
-        if not slab_start(nb, t):
-            return
         s = nb.slab[nb.rows[t]]
-        while t < stop and nb.slab[nb.rows[t]] == s:
+        if slab_colour(s) != colour or not slab_start(nb, t):
+            return
+        while t < nb.n_moving and nb.slab[nb.rows[t]] == s:
             i = nb.rows[t]
             me = load(p, params, i)
             sums = loop(nb, p, params, me, i, p.x[i], support * params.h, FluidSums())

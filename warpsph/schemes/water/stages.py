@@ -108,8 +108,5 @@ class FluidPass(_NeighbourStage):
             return
         start, slabs = self.kernel
         launch(start, n, [p, self.params], min_chunk=STREAMING_CHUNK)
-        bounds = self.search.colour_rows
-        for colour in range(len(bounds) - 1):
-            first, stop = bounds[colour], bounds[colour + 1]
-            launch(slabs, stop - first, [stop, self.search.struct, p, self.params], start=first,
-                   site=f"slabs of colour {colour}")
+        for colour, site in ((0, "even slabs"), (1, "odd slabs")):
+            launch(slabs, n, [colour, self.search.struct, p, self.params], site=site)
