@@ -7,6 +7,7 @@ import pytest
 import warp as wp
 
 from warpsph.config import NeighbourMode
+from warpsph.schemes.water.stages import FluidPass
 
 from ..device import DEVICE
 from .test_water import water_state
@@ -154,3 +155,17 @@ def test_rows_that_outgrew_their_room_are_filled_again():
     start, count = search.struct.start.numpy(), search.struct.count.numpy()
     assert (count <= np.diff(start)).all()
     assert_same(results["grid"], results["list"], model.n_fluid)
+
+
+def test_the_gather_over_the_lists_grid_gives_the_grids_results():
+    """What the fluid pass runs on CUDA, where a thread per slab would leave a GPU idle: the
+    gather over the grid the list was built on, queried with the skin."""
+    grid, _, model = evaluate("grid")
+    _, scheme, p, _ = water_state(2, seed=3, neighbours=NeighbourMode("list"))
+    gather = FluidPass(model, scheme.physics, scheme.stage("neighbours"), scatter=False)
+    assert not gather.symmetric and scheme.stage("fluid").symmetric  # the CPU's default
+    for name in ("eos", "walls"):
+        scheme.stage(name)(p)
+    gather(p)
+    listed = {name: getattr(p, name).numpy().copy() for name in OUTPUTS}
+    assert_same(grid, listed, model.n_fluid)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warp as wp
+
 from ...launch import STREAMING_CHUNK
 from ...particles import Model
 from ..stages import FindNeighbours
@@ -80,9 +82,17 @@ class FluidPass(_NeighbourStage):
     refresh_on_output = False
     writes = ("drho_dt", "accel")
 
-    def __init__(self, model: Model, physics: WaterPhysics, neighbours: FindNeighbours):
+    def __init__(self, model: Model, physics: WaterPhysics, neighbours: FindNeighbours,
+                 scatter: bool | None = None):
+        """``scatter``: over a half list, each pair once and the partner's share added to the
+        partner, slab by slab (the default on the CPU); False (the default on CUDA, where a
+        thread per slab would leave most of a GPU idle): the gather over the grid the list was
+        built on, queried with the skin (the same neighbours, every pair twice)."""
+        if scatter is None:
+            scatter = not wp.get_device(model.device).is_cuda
+        iterator = neighbours.search.mode if scatter else "grid"
         kernel = fluid_kernel(physics.smoothing, model.dim, model.scalar, physics.delta > 0,
-                              neighbours.search.mode, physics.wall_viscosity)
+                              iterator, physics.wall_viscosity)
         self.symmetric = isinstance(kernel, tuple)  # over a half list: (start, slabs)
         super().__init__(model, physics, neighbours, kernel)
         if self.symmetric:
