@@ -10,9 +10,9 @@ box plus two cells, with headroom, so cells do not alias (wrap onto each other) 
 not reallocated inside a step; both are decided on the host from the step report, between steps.
 
 :class:`NeighbourSearch` is what the schemes' stages use: the grid, rebuilt every step, or a
-half Verlet list over it (warpsph.kernels.loop, warpsph.kernels.lists), rebuilt when the step report says a particle may
-have moved more than half the skin, after the particles were sorted, or when the list did not
-fit its capacity.
+half Verlet list over it (warpsph.kernels.loop, warpsph.kernels.lists), rebuilt when the step
+report says a particle may have moved more than half the skin, after the particles were
+sorted, or when the list did not fit its capacity.
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ import numpy as np
 import warp as wp
 
 from .kernels.lists import list_kernels
-from .launch import STREAMING_CHUNK
 from .kernels.loop import Neighbours
+from .launch import STREAMING_CHUNK
 
 MAX_CELLS = {1: 1 << 20, 2: 2048, 3: 160}
 

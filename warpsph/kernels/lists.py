@@ -25,8 +25,8 @@ in the next (their colours), each slab's rows in index order by one thread: two 
 launch never write to the same particle, and every particle receives its shares in one order,
 fixed by the positions at the build and the indices alone (the same on 1 or N threads, on 1 or
 K ranks, in a restart). The rows are sorted by (colour, slab, index): each launch runs over all
-of them, and the rows of the other colour, a contiguous half, return at once. (Pairs by index alone
-would need three colours, slabs 0, 1, 2 modulo 3, as a row's partners would lie in the slabs on
+of them, and the rows of the other colour, a contiguous half, return at once. (Pairs by index
+alone would need three colours, slabs 0, 1, 2 modulo 3, as a row's partners would lie in the slabs on
 both sides: a third of the rows a launch, which in the main job was too few to split over 2
 threads, 3.13-3.18 ms a step against 2.68-2.90 with two.)"""
 
@@ -41,8 +41,8 @@ from .loop import Neighbours, follows
 @functools.cache
 def list_kernels(T):
     V = vector_type(T)
-    # made here: in a kernel, int32 literals
-    colour_base, bias, base = wp.int64(1 << 29), wp.int64(1 << 28), wp.int64(1 << 31)  # keys
+    # the sort keys' constants, made here (in a kernel, 1 << 31 is an int32 literal)
+    colour_base, bias, base = wp.int64(1 << 29), wp.int64(1 << 28), wp.int64(1 << 31)
 
     @wp.func
     def listed(nb: Neighbours, i: int, j: int, xi: V, xj: V, radius2: T) -> bool:

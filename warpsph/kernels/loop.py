@@ -11,8 +11,8 @@ for every candidate j with r_ij < radius (``me`` holds what the kernel loaded of
 - ``"grid"``: the hash grid's query, rebuilt every step (a superset of the neighbours: every
   particle in the cells overlapping the query box, i itself included);
 - ``"list"``: a Verlet list (:class:`Neighbours`, CSR: the candidates of i are
-  ``index[start[i]:start[i] + count[i]]``, every j within the list radius, the pass radius plus a skin,
-  when it was built, in increasing j), reused while no particle has moved more than half the
+  ``index[start[i]:start[i] + count[i]]``, every j within the list radius, the pass radius plus
+  a skin, when it was built, in increasing j), reused while no particle has moved more than half the
   skin. It is a *half* list for the moving particles: each pair of moving particles is on one
   of their rows only (:func:`follows`), so a pass over it computes a pair once and its pair
   function adds the partner's share to the partner (:mod:`warpsph.kernels.lists` says which

@@ -1,4 +1,6 @@
-"""SPH pair terms that both schemes use: Monaghan's artificial viscosity and the signal velocity.
+"""SPH pair terms in their general form: Monaghan's artificial viscosity (with beta and a pair's
+h_ij) and the signal velocity, which the gas scheme composes (the water scheme, with one fixed h
+and no beta, has its own one-division form of the viscosity: warpsph.schemes.water.terms).
 
 Each is a ``@wp.func`` of one pair's scalars (x_ij = x_i - x_j, v_ij = v_i - v_j,
 v_ij . x_ij = ``vr``), over scalar type T (:func:`shared_terms`); a scheme's pair function

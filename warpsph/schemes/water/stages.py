@@ -90,13 +90,12 @@ class FluidPass(_NeighbourStage):
         built on, queried with the skin (the same neighbours, every pair twice)."""
         if scatter is None:
             scatter = not wp.get_device(model.device).is_cuda
-        iterator = neighbours.search.mode if scatter else "grid"
+        self.symmetric = scatter and neighbours.search.mode == "list"
         kernel = fluid_kernel(physics.smoothing, model.dim, model.scalar, physics.delta > 0,
-                              iterator, physics.wall_viscosity)
-        self.symmetric = isinstance(kernel, tuple)  # over a half list: (start, slabs)
+                              "list" if self.symmetric else "grid", physics.wall_viscosity)
         super().__init__(model, physics, neighbours, kernel)
         if self.symmetric:
-            self.kernels = kernel
+            self.kernels = kernel  # (start, slabs)
 
     def describe(self) -> str:
         ph = self.physics
