@@ -22,9 +22,11 @@ import math
 import numpy as np
 import warp as wp
 
-from .kernels.lists import list_kernels
+from .kernels.common import vector_type
+from .kernels.lists import cells_struct, list_kernels
 from .kernels.loop import Neighbours
 from .launch import STREAMING_CHUNK
+from .ordering import gather_kernel
 
 MAX_CELLS = {1: 1 << 20, 2: 2048, 3: 160}
 
@@ -49,6 +51,7 @@ class NeighbourGrid:
         self.device = device
         self.cell = 0.0
         self.dims = (0, 0, 0)
+        self.lower = self.upper = np.zeros(3)  # the particles' box at the last configure
         self._grid: wp.HashGrid | None = None
 
     @property
@@ -72,7 +75,9 @@ class NeighbourGrid:
         """Use cells of edge ``cell`` for particles in the box [lower, upper]; True if the grid
         changed (a new edge, or new, larger dimensions)."""
         cap = MAX_CELLS[self.dim]
-        extent = np.asarray(upper, dtype=np.float64) - np.asarray(lower, dtype=np.float64)
+        self.lower = np.asarray(lower, dtype=np.float64)
+        self.upper = np.asarray(upper, dtype=np.float64)
+        extent = self.upper - self.lower
         needed = tuple(min(cap, math.ceil(extent[k] / cell) + 2) if k < self.dim else 1
                        for k in range(3))
         changed = cell != self.cell
@@ -107,6 +112,63 @@ class NeighbourGrid:
 LIST_HEADROOM = 1.3
 
 
+class CellBins:
+    """Particles [first, first + count) binned into a dense box of cells of the list radius
+    for a list's build (warpsph.kernels.lists.cells_struct): a key per particle, a radix sort,
+    then each binned particle's position, rank and the cells' starts."""
+
+    def __init__(self, first: int, count: int, scalar, device: str, kernels):
+        self.first, self.count, self.device = first, count, device
+        self.kernels = kernels
+        self.Cells = cells_struct(scalar)
+        c = self.struct = self.Cells()
+        c.first = wp.vec3i(0, 0, 0)
+        c.dims = wp.vec3i(0, 0, 0)
+        c.start = wp.zeros(1, dtype=wp.int32, device=device)
+        c.key = wp.zeros(2 * count, dtype=wp.int32, device=device)
+        c.index = wp.zeros(2 * count, dtype=wp.int32, device=device)
+        c.x = wp.zeros(count, dtype=vector_type(scalar), device=device)
+        c.rank = wp.zeros(count, dtype=wp.int64, device=device)
+
+    def nbytes(self) -> int:
+        c = self.struct
+        return sum(a.capacity for a in (c.start, c.key, c.index, c.x, c.rank))
+
+    def build(self, launch, x: wp.array, ids: wp.array, width, box: tuple) -> None:
+        """Bin the particles into the cells ``box`` = (first cell, cells a side)."""
+        first, dims = box
+        if tuple(self.struct.first) != first or tuple(self.struct.dims) != dims:
+            new = self.Cells()
+            for name in ("key", "index", "x", "rank"):
+                setattr(new, name, getattr(self.struct, name))
+            new.first, new.dims = wp.vec3i(*first), wp.vec3i(*dims)
+            new.start = wp.zeros(math.prod(dims) + 1, dtype=wp.int32, device=self.device)
+            self.struct = new
+        bin_kernel, starts_kernel = self.kernels
+        c = self.struct
+        launch(bin_kernel, self.count, [x, width, self.first, c], start=self.first,
+               min_chunk=STREAMING_CHUNK)
+        if self.count:
+            wp.utils.radix_sort_pairs(c.key, c.index, self.count)
+        launch(starts_kernel, self.count, [c, self.count, x, ids, width],
+               min_chunk=STREAMING_CHUNK)
+
+
+def bin_box(dim: int, width: float, lower, upper, box: tuple | None) -> tuple:
+    """The cells (first cell, cells a side) of edge ``width`` for a list's bins over the
+    particles' box [lower, upper]: ``box`` if it holds it, else the box with two cells of margin
+    a side (at most MAX_CELLS a side: beyond, the particles share the border cells)."""
+    lo = [math.floor(lower[k] / width) if k < dim else 0 for k in range(3)]
+    hi = [math.floor(upper[k] / width) if k < dim else 0 for k in range(3)]
+    if box is not None and all(box[0][k] <= lo[k] and hi[k] < box[0][k] + box[1][k]
+                               for k in range(3)):
+        return box
+    margin = [2 if k < dim else 0 for k in range(3)]
+    first = tuple(lo[k] - margin[k] for k in range(3))
+    dims = tuple(min(MAX_CELLS[dim], hi[k] - lo[k] + 1 + 2 * margin[k]) for k in range(3))
+    return first, dims
+
+
 class NeighbourSearch:
     """The neighbours of a scheme's passes: ``"grid"`` (rebuilt every step) or ``"list"`` (a
     Verlet list of the candidates within ``radius + skin``, kept while valid).
@@ -127,19 +189,22 @@ class NeighbourSearch:
         self.struct.capacity = 0
         self.struct.skin = 0.0
         self.struct.n_moving = self.n_moving
+        self.struct.id = wp.zeros(0, dtype=wp.int32, device=dev)  # the particles', at a build
         self.stale = True
         self.resuming = False  # the next build over x_build (a restart: where the run built)
         self.builds = 0
-        #: list mode with fixed particles: a grid over the moving ones, which the fixed rows
-        #: query (most candidates of a wall are walls: in 3-D they were 3/4 of the build)
-        self.moving_grid = None
         if mode == "list":
-            if self.n_moving < n:
-                self.moving_grid = NeighbourGrid(grid.dim, grid.support, T, dev)
+            #: the list's build bins the moving and the fixed particles apart: a fixed row
+            #: scans moving ones only (most candidates of a wall are walls: in 3-D they were
+            #: 3/4 of the build), a moving row half the moving ones (warpsph.kernels.lists.fill)
+            (self.slab_kernel, self.reserve_kernel, self.fill_kernel,
+             *bin_kernels) = list_kernels(T)
+            self.box = None  # the bins' cells (bin_box)
+            self.bins = [CellBins(0, self.n_moving, T, dev, bin_kernels),
+                         CellBins(self.n_moving, n - self.n_moving, T, dev, bin_kernels)]
             self.counts = wp.zeros(n + 1, dtype=wp.int32, device=dev)
             self.struct.start = wp.zeros(n + 1, dtype=wp.int32, device=dev)
             self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
-            self.slab_kernel, self.reserve_kernel, self.fill_kernel = list_kernels(T)
             self.flags = wp.zeros(1, dtype=wp.int32, device=dev)  # a row outgrew its room
             #: whether ``struct.count`` holds the counts of the last build, in the particles'
             #: present order (rooms are reserved from them)
@@ -159,7 +224,7 @@ class NeighbourSearch:
 
     @property
     def kernels(self) -> list:
-        return ([self.slab_kernel, self.reserve_kernel, self.fill_kernel]
+        return ([self.slab_kernel, self.reserve_kernel, self.fill_kernel, *self.bins[0].kernels]
                 if self.mode == "list" else [])
 
     def nbytes(self) -> int:
@@ -169,7 +234,7 @@ class NeighbourSearch:
             return 0
         nb = self.struct
         arrays = (nb.index, nb.start, nb.count, nb.slab, nb.rows, self.row_keys, self.counts)
-        return sum(a.capacity for a in arrays)
+        return sum(a.capacity for a in arrays) + sum(b.nbytes() for b in self.bins)
 
     def invalidate(self) -> None:
         self.stale = True
@@ -197,7 +262,7 @@ class NeighbourSearch:
         replayed with stale fields (warpsph.launch records arguments by identity)."""
         new = Neighbours()
         for name in ("grid", "start", "count", "index", "capacity", "skin", "n_moving", "slab",
-                     "rows"):
+                     "rows", "id"):
             setattr(new, name, changes.get(name, getattr(self.struct, name)))
         self.struct = new
 
@@ -221,22 +286,20 @@ class NeighbourSearch:
         x = p.x_build if self.resuming else p.x
         grid, T = self.grid, self.grid.scalar
         grid.build(x)
-        if self.struct.grid != grid.id:
-            self._replace(grid=grid.id)
+        if self.struct.grid != grid.id or self.struct.id is not p.id:
+            self._replace(grid=grid.id, id=p.id)
         radius = T(self.radius + self.skin)
-        rows = [(grid, 0, self.n_moving)]  # each range of rows with the grid it queries
-        if self.moving_grid is not None:
-            self.moving_grid.follow(grid)
-            self.moving_grid.build(x[:self.n_moving])
-            rows.append((self.moving_grid, self.n_moving, self.n - self.n_moving))
+        self.box = bin_box(grid.dim, float(radius), grid.lower, grid.upper, self.box)
+        for bins in self.bins:
+            bins.build(launch, x, p.id, radius, self.box)
+        moving, fixed = (b.struct for b in self.bins)
         nb = self.struct
         launch(self.slab_kernel, self.n, [x, radius, nb.slab, self.row_keys, nb.rows, self.flags])
         wp.utils.radix_sort_pairs(self.row_keys, nb.rows, self.n_moving)
 
         def fill(capacity: int, again: int = 0) -> None:
-            for g, start, count in rows:
-                launch(self.fill_kernel, count, [g.id, self.struct, x, radius, capacity,
-                                                 self.flags, again], start=start)
+            launch(self.fill_kernel, self.n, [self.struct, moving, fixed, x, radius, capacity,
+                                              self.flags, again])
 
         def reserve(again: int = 0) -> None:
             launch(self.reserve_kernel, self.n, [self.struct.count, self.counts, self.flags,
@@ -259,10 +322,19 @@ class NeighbourSearch:
         self.stale = self.resuming = False
         self.builds += 1
 
-    def sorted(self) -> None:
-        """The particles were sorted: which of a pair's two rows holds it (the smaller index's)
-        changed, so the next build counts its rows before it reserves their room."""
-        self.counted = False
+    def sorted(self, order: wp.array | None, launch) -> None:
+        """The particles were sorted, new particle k being old ``order[k]`` (a device array;
+        None: unknown). A row's count does not depend on the indices (a pair's row is chosen
+        by slab and id), so the counts follow the particles and the next build reserves from
+        them; without ``order`` it counts its rows first."""
+        if self.mode != "list" or not self.counted:
+            return
+        if order is None:
+            self.counted = False
+            return
+        launch(gather_kernel(wp.int32), self.n, [self.struct.count, order, self.counts],
+               min_chunk=STREAMING_CHUNK)
+        wp.copy(self.struct.count, self.counts, count=self.n)
 
     def rebuild_due(self, summary) -> bool | None:
         """With a list: whether the step report makes the next step rebuild it (a sort or a new

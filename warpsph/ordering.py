@@ -152,6 +152,12 @@ class MemoryOrder:
                              site=f.name)
                 wp.copy(array, scratch)
 
+    @property
+    def device_order(self) -> wp.array | None:
+        """The last sort's permutation on the device (new particle k was old ``index[k]``; its
+        first n entries), None after the host's sort."""
+        return None if self.host_sorted or not self.every else self.index
+
     def last_order(self) -> tuple[np.ndarray, np.ndarray]:
         """(permutation, keys) of the last sort: new particle k was old ``order[k]``, and the
         increasing keys of the new order (what several ranks order their particles by)."""

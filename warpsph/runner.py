@@ -170,8 +170,10 @@ class Simulation:
         self.scheme: Scheme = build_scheme(setup.physics, self.model)
         self.guard = Guard(self.model.n_moving, options.precision, setup.domain,
                            setup.obstacles)
-        #: cell edge of the memory order: fixed for the run, so that the order is canonical
-        self.order_cell = self.scheme.support * float(np.median(ic.h))
+        #: cell edge of the memory order: fixed for the run, so that the order is canonical;
+        #: a Verlet list's radius where it has one (its build then visits the candidates of a
+        #: row nearly in index order)
+        self.order_cell = self.scheme.grid.reach * self.scheme.support * float(np.median(ic.h))
         self.domain: Domain | None = None
         if self.ranks.parallel:  # this rank's share and halo (warpsph.parallel)
             #: every particle's model and scheme (their initial and restart fields)
@@ -247,7 +249,7 @@ class Simulation:
     def sort(self, lower, upper) -> None:
         """Sort by cell (on several ranks: the halo follows, and the keys are kept)."""
         self.order.sort(self.particles, lower, upper)
-        self.scheme.neighbours.sorted()
+        self.scheme.neighbours.sorted(self.order.device_order, self.model.launch)
         if self.domain is not None and self.order.every:
             order, self.keys = self.order.last_order()
             self.scheme.halo.permute(order)

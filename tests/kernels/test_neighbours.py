@@ -81,6 +81,29 @@ def test_particles_beyond_the_capacity_query_the_grid():
     assert_same(grid, listed, model.n_fluid)
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_particles_outside_the_bins_box_share_its_border_cells(dim):
+    """The build's cells cover the particles' box at the grid's last configure; particles that
+    moved out of it since fall into its border cells, and the list still holds every pair."""
+    grid, _, model = evaluate("grid", dim=dim)
+    _, scheme, p, _ = water_state(dim, seed=3, neighbours=NeighbourMode("list"))
+    search = scheme.neighbours
+    x = p.x.numpy()
+    centre = x.mean(axis=0)
+    width = search.radius + search.skin
+    search.grid.configure(search.grid.cell, centre, centre)  # a box of a point ...
+    first = tuple(int(np.floor(centre[k] / width)) if k < dim else 0 for k in range(3))
+    search.box = (first, tuple(2 if k < dim else 1 for k in range(3)))  # ... in 2 cells a side
+    search.invalidate()
+    for name in ("neighbours", *STAGES):
+        scheme.stage(name)(p)
+    assert tuple(search.bins[0].struct.dims) == search.box[1]
+    cells = np.floor(x[:, :dim] / width) - np.array(first[:dim])
+    assert ((cells < 0) | (cells > 1)).any(axis=1).mean() > 0.5  # most outside the box
+    listed = {name: getattr(p, name).numpy().copy() for name in OUTPUTS}
+    assert_same(grid, listed, model.n_fluid)
+
+
 def test_a_walls_list_holds_only_the_fluid():
     """No pass sums a wall-wall pair: the walls' rows list the fluid within reach only, and the
     fluid's rows list the walls within reach."""
@@ -97,17 +120,18 @@ def test_a_walls_list_holds_only_the_fluid():
 @pytest.mark.parametrize("dim", [2, 3])
 def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     """Each pair of fluid particles within the list radius is on exactly one row, that of the
-    one earlier in (slab, index) order; each fluid-wall pair on the fluid's row; a row's fluid
-    partners lie in its own slab or the next (so that a pass over the even slabs, then one over
-    the odd ones, never has two slabs writing to the same particle); the visiting order holds
-    every fluid row once, by (colour = slab parity, slab, index)."""
-    _, scheme, model = evaluate("list", dim=dim)
+    one earlier in (slab, id) order (the particles shuffled, so ids are not indices); each
+    fluid-wall pair on the fluid's row; a row's fluid partners lie in its own slab or the next
+    (so that a pass over the even slabs, then one over the odd ones, never has two slabs
+    writing to the same particle); the visiting order holds every fluid row once, by (colour =
+    slab parity, slab, index)."""
+    model, scheme, p, _ = shuffled(dim)
     search = scheme.neighbours
     nb, n, nf = search.struct, model.n, model.n_fluid
     start, count, index = nb.start.numpy(), nb.count.numpy(), nb.index.numpy()
     slab = nb.slab.numpy()
-    model2, scheme2, p, ic = water_state(dim, seed=3, neighbours=NeighbourMode("list"))
-    x = p.x.numpy()
+    x, ids = p.x.numpy(), p.id.numpy()
+    assert (ids != np.arange(n)).any()
     reach = search.radius + search.skin
     assert np.array_equal(slab, np.floor(x[:, 0] / reach).astype(np.int32))
     d = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=-1)
@@ -119,7 +143,7 @@ def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     near = (d < reach) & ~np.eye(n, dtype=bool)
     both = near & fluid[:, None] & fluid[None, :]
     first = (slab[:, None] < slab[None, :]) | ((slab[:, None] == slab[None, :])
-                                               & (np.arange(n)[:, None] < np.arange(n)[None, :]))
+                                               & (ids[:, None] < ids[None, :]))
     assert both.sum() > 10 * nf  # a real neighbourhood
     assert np.array_equal(listed[both], first[both].astype(int))  # once, on the first's row
     assert (listed + listed.T)[both].max() == 1
@@ -132,6 +156,42 @@ def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     colour = slab[:nf] & 1
     assert np.array_equal(order, np.lexsort((np.arange(nf), slab[:nf], colour)))
     assert 0 < colour.sum() < nf  # both colours
+
+
+def shuffled(dim, seed=5):
+    """The water state with its fluid and its walls shuffled (ids no longer the indices) and
+    its list built."""
+    model, scheme, p, ic = water_state(dim, seed=3, neighbours=NeighbourMode("list"))
+    rng = np.random.default_rng(seed)
+    order = np.r_[rng.permutation(model.n_fluid),
+                  model.n_fluid + rng.permutation(model.n - model.n_fluid)]
+    scheme.permute(p, order)
+    scheme.neighbours.invalidate()
+    scheme.neighbours.sorted(None, model.launch)
+    scheme.stage("neighbours")(p)
+    return model, scheme, p, order
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_rows_count_follows_its_particle_through_a_sort(dim):
+    """A pair's row is chosen by slab and id, so a sort of the particles leaves every row's
+    count as it was: the counts, permuted with the particles, are those a count of the sorted
+    particles takes, and the next build reserves from them without counting."""
+    model, scheme, p, _ = shuffled(dim)
+    search = scheme.neighbours
+    counts = search.struct.count.numpy().copy()
+    rng = np.random.default_rng(7)
+    order = np.r_[rng.permutation(model.n_fluid),
+                  model.n_fluid + rng.permutation(model.n - model.n_fluid)]
+    scheme.permute(p, order)
+    search.sorted(wp.array(order.astype(np.int32), dtype=wp.int32, device=DEVICE), model.launch)
+    assert search.counted
+    np.testing.assert_array_equal(search.struct.count.numpy(), counts[order])
+    search.invalidate()
+    search.counted = False  # count the sorted particles afresh
+    scheme.stage("neighbours")(p)
+    np.testing.assert_array_equal(search.struct.count.numpy(), counts[order])
+    assert search.flags.numpy()[0] == 0
 
 
 def test_rows_that_outgrew_their_room_are_filled_again():

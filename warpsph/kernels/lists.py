@@ -1,53 +1,131 @@
-"""Building a half Verlet list (CSR) over the hash grid: each particle's slab, the order in
-which the passes visit the rows, and one fill pass into rows reserved from the counts of the
-last build (each count plus a quarter plus 4; an exclusive scan gives the rows' starts): the
-fill writes each row's candidates, sorted by index (so the order of a pair sum does not depend
-on when the list was built, and a restart repeats it bit for bit), and its count. A row whose
-candidates outgrew its room sets a flag; the build then reserves again from the counts just
-taken and fills once more (launches that do nothing while the flag is clear, so the host never
-waits for it), so a list is always whole. The first build (and the one after a sort, which
-moves the indices) counts first, with a fill into no room. In the main job 12 of
-the 253 builds that reserved from counts filled twice (with an eighth plus 2: 178).
+"""Building a half Verlet list (CSR): each particle's slab, the order in which the passes
+visit the rows, the particles binned into cells, and one fill pass into rows reserved from the
+counts of the last build (each count plus a quarter plus 4; an exclusive scan gives the rows'
+starts): the fill writes each row's candidates, sorted by index (so the order of a pair sum
+does not depend on when the list was built, and a restart repeats it bit for bit), and its
+count. A row whose candidates outgrew its room sets a flag; the build then reserves again from
+the counts just taken and fills once more (launches that do nothing while the flag is clear,
+so the host never waits for it), so a list is always whole. The first build counts first, with
+a fill into no room; a sort of the particles carries the counts along (a row's count does not
+depend on the indices, see below). In the main job 12 of 253 builds that reserved from counts
+filled twice (with an eighth plus 2: 178).
+
+The fill scans cells of its own (:func:`cells_struct`: the moving and the fixed particles
+binned apart into a dense box of cells as wide as the list radius, each cell's particles with
+their positions and (slab, id) ranks side by side in memory), not the hash grid's query: a
+moving row scans its own column of cells and the next for moving partners (those later in
+slab order) and the three columns about it for fixed ones, a fixed row the three columns of
+moving cells. In the main job a build took 3.3 ms against 4.4 over the hash grid (the same
+state, 1 thread), and the memory order, sorted by cells of the same edge, hands each row its
+candidates nearly in index order.
 
 The rows of fixed particles (the walls, at ``i >= n_moving``) hold only moving candidates: no
 pass sums a pair of two fixed particles (the walls' pass, Adami et al. 2012 eq. 27, sums the
 fluid), and in 3-D, where most particles are walls, their rows were most of the list. The rows
 of moving particles hold every fixed candidate and half of the moving ones: a pair of moving
-particles is on the row of the one earlier in (slab, index) order
-(:func:`warpsph.kernels.loop.follows`), and a pass adds the partner's share of the pair to the
-partner (Newton's third law for the forces; the continuity and diffusion terms are symmetric
-too), so each pair is computed once.
+particles is on the row of the one earlier in (slab, id) order
+(:func:`warpsph.kernels.loop.follows`; ids, fixed at creation, rather than indices, which a sort
+changes: a count pass after each sort cost 1 s of the main job's 21), and a pass adds the
+partner's share of the pair to the partner (Newton's third law for the forces; the continuity
+and diffusion terms are symmetric too), so each pair is computed once.
 
 Slabs make that scatter safe on several threads and the same on any number of them: a slab is
 a band as wide as the list radius along x, at the build, so a row's partners lie in its own
 slab or the next. A pass visits the slabs of even number in one launch and those of odd number
 in the next (their colours), each slab's rows in index order by one thread: two slabs of one
 launch never write to the same particle, and every particle receives its shares in one order,
-fixed by the positions at the build and the indices alone (the same on 1 or N threads, on 1 or
-K ranks, in a restart). The rows are sorted by (colour, slab, index): each launch runs over all
-of them, and the rows of the other colour, a contiguous half, return at once. (Pairs by index
-alone would need three colours, slabs 0, 1, 2 modulo 3, as a row's partners would lie in the slabs on
-both sides: a third of the rows a launch, which in the main job was too few to split over 2
-threads, 3.13-3.18 ms a step against 2.68-2.90 with two.)"""
+fixed by the positions at the build, the ids and the indices alone (the same on 1 or N
+threads, on 1 or K ranks, in a restart). The rows are sorted by (colour, slab, index): each
+launch runs over all of them, and the rows of the other colour, a contiguous half, return at
+once. (Pairs by id alone would need three colours, slabs 0, 1, 2 modulo 3, as a row's partners
+would lie in the slabs on both sides: a third of the rows a launch, which in the main job was
+too few to split over 2 threads, 3.13-3.18 ms a step against 2.68-2.90 with two.)"""
 
 import functools
 
 import warp as wp
 
 from .common import vector_type
-from .loop import Neighbours, follows
+from .loop import Neighbours
+
+
+@functools.cache
+def cells_struct(T):
+    """The struct of a range of particles binned into a dense box of cells as wide as the list
+    radius (x fastest), as CSR: the particles of cell c are ``index[start[c]:start[c + 1]]``,
+    in increasing index, with their positions ``x`` and their (slab, id) order ``rank`` beside
+    them (so a build reads contiguous memory). A particle outside the box is binned into the
+    nearest cell, so a query that clamps its cells the same way still finds every particle
+    within reach."""
+    V = vector_type(T)
+
+    @wp.struct
+    class Cells:
+        first: wp.vec3i  # floor(x / width) of the box's first cell
+        dims: wp.vec3i
+        start: wp.array(dtype=wp.int32)  # dims product + 1
+        key: wp.array(dtype=wp.int32)  # the cells of the binned particles (2 n: the sort's room)
+        index: wp.array(dtype=wp.int32)  # the binned particles, by cell
+        x: wp.array(dtype=V)  # their positions
+        rank: wp.array(dtype=wp.int64)  # slab 2^31 + id
+
+    return Cells
 
 
 @functools.cache
 def list_kernels(T):
     V = vector_type(T)
+    Cells = cells_struct(T)
     # the sort keys' constants, made here (in a kernel, 1 << 31 is an int32 literal)
     colour_base, bias, base = wp.int64(1 << 29), wp.int64(1 << 28), wp.int64(1 << 31)
+    lowest = wp.int64(-(1 << 62))  # below every rank (|slab| < 2^31)
 
     @wp.func
-    def listed(nb: Neighbours, i: int, j: int, xi: V, xj: V, radius2: T) -> bool:
-        dx = xi - xj
-        return follows(nb, i, j) and wp.dot(dx, dx) < radius2
+    def cell_of(cells: Cells, x: V, width: T) -> wp.vec3i:
+        """The (clamped) cell of x."""
+        c = wp.vec3i(0, 0, 0)
+        for k in range(3):
+            c[k] = wp.clamp(int(wp.floor(x[k] / width)) - cells.first[k], 0, cells.dims[k] - 1)
+        return c
+
+    @wp.func
+    def linear(cells: Cells, x: int, y: int, z: int) -> int:
+        return (z * cells.dims[1] + y) * cells.dims[0] + x
+
+    @wp.func
+    def rank_of(x: V, width: T, id: int) -> wp.int64:
+        """A moving particle's place in (slab, id) order (ids < 2^31): j follows i on a half
+        list where rank_j > rank_i (:func:`warpsph.kernels.loop.follows`)."""
+        return wp.int64(wp.int32(wp.floor(x[0] / width))) * base + wp.int64(id)
+
+    @wp.kernel(enable_backward=False)
+    def bin_cells(offset: int, x: wp.array(dtype=V), width: T, first_particle: int,
+                  cells: Cells):
+        """Each particle's cell, the sort's key (its index the value)."""
+        i = wp.tid() + offset
+        c = cell_of(cells, x[i], width)
+        cells.key[i - first_particle] = linear(cells, c[0], c[1], c[2])
+        cells.index[i - first_particle] = i
+
+    @wp.kernel(enable_backward=False)
+    def cell_starts(offset: int, cells: Cells, count: int, x: wp.array(dtype=V),
+                    id: wp.array(dtype=wp.int32), width: T):
+        """For the k-th binned particle (by cell): its position and rank, and the start of
+        every cell from the one after the previous particle's to its own (the last one: to the
+        end), each start written once."""
+        k = wp.tid() + offset
+        i = cells.index[k]
+        cells.x[k] = x[i]
+        cells.rank[k] = rank_of(x[i], width, id[i])
+        key = cells.key[k]
+        previous = int(-1)
+        if k > 0:
+            previous = cells.key[k - 1]
+        for c in range(previous + 1, key + 1):
+            cells.start[c] = k
+        if k == count - 1:
+            for c in range(key + 1, cells.start.shape[0]):
+                cells.start[c] = count
 
     @wp.kernel(enable_backward=False)
     def slabs(offset: int, x: wp.array(dtype=V), width: T, slab: wp.array(dtype=wp.int32),
@@ -77,12 +155,32 @@ def list_kernels(T):
             return
         room[i] = counts[i] + counts[i] // 4 + 4
 
+    @wp.func
+    def scan(nb: Neighbours, cells: Cells, i: int, xi: V, rank_i: wp.int64, radius2: T,
+             lower: wp.vec3i, upper: wp.vec3i, first: int, room: int, c: int) -> int:
+        """Row i's candidates among the particles of the cells [lower, upper] (each row of x
+        cells one contiguous run of the binned particles; rank_i >= 0: those later in (slab,
+        id) order only) written from ``first + c`` while they fit ``room``; the count so far."""
+        for z in range(lower[2], upper[2] + 1):
+            for y in range(lower[1], upper[1] + 1):
+                row = linear(cells, 0, y, z)
+                for k in range(cells.start[row + lower[0]], cells.start[row + upper[0] + 1]):
+                    dx = xi - cells.x[k]
+                    if wp.dot(dx, dx) < radius2:
+                        if cells.rank[k] > rank_i:
+                            if c < room:
+                                nb.index[first + c] = cells.index[k]
+                            c += 1
+        return c
+
     @wp.kernel(enable_backward=False)
-    def fill(offset: int, grid: wp.uint64, nb: Neighbours, x: wp.array(dtype=V), radius: T,
-             capacity: int, flags: wp.array(dtype=wp.int32), again: int):
+    def fill(offset: int, nb: Neighbours, moving: Cells, fixed: Cells, x: wp.array(dtype=V),
+             radius: T, capacity: int, flags: wp.array(dtype=wp.int32), again: int):
         """Row i's candidates into its room (none where it lies beyond ``capacity``), sorted, and
         their count; ``flags[0]`` = 1 where a row's candidates outgrew its room (``again``: the
-        second fill, only if one did)."""
+        second fill, only if one did). A moving row's moving partners follow it in slab order,
+        so lie in its cell's column of cells or the next (the cells are as wide as the slabs);
+        its fixed ones, and a fixed row's moving ones, in the three columns about it."""
         i = wp.tid() + offset
         if again != 0 and flags[0] == 0:
             return
@@ -92,12 +190,20 @@ def list_kernels(T):
             room = nb.start[i + 1] - first
         xi = x[i]
         radius2 = radius * radius
+        ci = cell_of(moving, xi, radius)
+        lower = wp.vec3i(ci[0] - 1, wp.max(ci[1] - 1, 0), wp.max(ci[2] - 1, 0))
+        upper = wp.vec3i(wp.min(ci[0] + 1, moving.dims[0] - 1),
+                         wp.min(ci[1] + 1, moving.dims[1] - 1),
+                         wp.min(ci[2] + 1, moving.dims[2] - 1))
+        around = wp.vec3i(wp.max(lower[0], 0), lower[1], lower[2])
+        every = lowest
         c = int(0)
-        for j in wp.hash_grid_query(grid, xi, radius):
-            if listed(nb, i, j, xi, x[j], radius2):
-                if c < room:
-                    nb.index[first + c] = j
-                c += 1
+        if i < nb.n_moving:
+            c = scan(nb, moving, i, xi, rank_of(xi, radius, nb.id[i]), radius2,
+                     wp.vec3i(ci[0], lower[1], lower[2]), upper, first, room, c)
+            c = scan(nb, fixed, i, xi, every, radius2, around, upper, first, room, c)
+        else:
+            c = scan(nb, moving, i, xi, every, radius2, around, upper, first, room, c)
         nb.count[i] = c
         if c > room and room > 0 and again == 0:
             flags[0] = 1
@@ -109,7 +215,7 @@ def list_kernels(T):
                 b -= 1
             nb.index[b + 1] = value
 
-    return slabs, reserve, fill
+    return slabs, reserve, fill, bin_cells, cell_starts
 
 
 @wp.func

@@ -43,18 +43,19 @@ class Neighbours:
     n_moving: int  # the moving particles come first
     slab: wp.array(dtype=wp.int32)  # each particle's slab at the build ("list" mode)
     rows: wp.array(dtype=wp.int32)  # the moving rows by (slab, index) ("list" mode)
+    id: wp.array(dtype=wp.int32)  # the particles' ids ("list" mode; the particles' field)
 
 
 @wp.func
 def follows(nb: Neighbours, i: int, j: int) -> bool:
     """Whether j is on i's row of a half list: a fixed particle on a moving row and a moving one
-    on a fixed row always; of two moving particles, the one later in (slab, index) order on
-    the other's row."""
+    on a fixed row always; of two moving particles, the one later in (slab, id) order on the
+    other's row (ids, not indices: a sort of the particles leaves every row's count as it was)."""
     if i >= nb.n_moving or j >= nb.n_moving:
         return (i < nb.n_moving) != (j < nb.n_moving)
     si = nb.slab[i]
     sj = nb.slab[j]
-    return sj > si or (sj == si and j > i)
+    return sj > si or (sj == si and nb.id[j] > nb.id[i])
 
 
 @functools.cache
