@@ -294,12 +294,16 @@ class NeighbourSearch:
             bins.build(launch, x, p.id, radius, self.box)
         moving, fixed = (b.struct for b in self.bins)
         nb = self.struct
-        launch(self.slab_kernel, self.n, [x, radius, nb.slab, self.row_keys, nb.rows, self.flags])
+        launch(self.slab_kernel, self.n, [x, radius, nb.slab, self.row_keys, nb.rows, self.flags],
+               min_chunk=STREAMING_CHUNK)
         wp.utils.radix_sort_pairs(self.row_keys, nb.rows, self.n_moving)
 
         def fill(capacity: int, again: int = 0) -> None:
+            # the second fill on one thread: it returns at once unless a row outgrew its room
+            # (12 of 656 builds in the main job), and handing a launch to a second thread costs
+            # about 0.1 ms on this machine (Python's lock passing between the threads)
             launch(self.fill_kernel, self.n, [self.struct, moving, fixed, x, radius, capacity,
-                                              self.flags, again])
+                                              self.flags, again], split=not again)
 
         def reserve(again: int = 0) -> None:
             launch(self.reserve_kernel, self.n, [self.struct.count, self.counts, self.flags,
