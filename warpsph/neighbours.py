@@ -10,9 +10,11 @@ box plus two cells, with headroom, so cells do not alias (wrap onto each other) 
 not reallocated inside a step; both are decided on the host from the step report, between steps.
 
 :class:`NeighbourSearch` is what the schemes' stages use: the grid, rebuilt every step, or a
-half Verlet list over it (warpsph.kernels.loop, warpsph.kernels.lists), rebuilt when the step
-report says a particle may have moved more than half the skin, after the particles were
-sorted, or when the list did not fit its capacity.
+half Verlet list (warpsph.kernels.loop, warpsph.kernels.lists), built over cells of its own
+(:class:`CellBins`; the grid, still built with it, serves the rows beyond the list's capacity,
+the point probes and the CUDA gather), rebuilt when the step report says a particle may have
+moved more than half the skin, after the particles were sorted, or when the list did not fit
+its capacity.
 """
 
 from __future__ import annotations
@@ -45,7 +47,8 @@ class NeighbourGrid:
         self.dim = dim
         self.support = support
         #: the widest query over the support: a Verlet list's (radius + skin) / radius, so that
-        #: its build visits at most 3 cells a side (2-D: 9 cells, not 16)
+        #: a query widened by the skin (the rows beyond the list's capacity, the point probes,
+        #: the CUDA gather) visits at most 3 cells a side (2-D: 9 cells, not 16)
         self.reach = reach
         self.scalar = scalar
         self.device = device
@@ -100,13 +103,6 @@ class NeighbourGrid:
         """Bin the points ``x`` into the cells."""
         self._grid.build(x, self.scalar(self.cell))
 
-    def follow(self, other: NeighbourGrid) -> None:
-        """Take ``other``'s cell edge and dimensions (a second grid over some of its points)."""
-        if self._grid is None or self.dims != other.dims:
-            self.dims = other.dims
-            self._grid = wp.HashGrid(*self.dims, device=self.device, dtype=self.scalar)
-        self.cell = other.cell
-
 
 #: the list's capacity against the candidates of its first build
 LIST_HEADROOM = 1.3
@@ -120,6 +116,7 @@ class CellBins:
     def __init__(self, first: int, count: int, scalar, device: str, kernels):
         self.first, self.count, self.device = first, count, device
         self.kernels = kernels
+        self.box = None  # the cells (bin_box)
         self.Cells = cells_struct(scalar)
         c = self.struct = self.Cells()
         c.first = wp.vec3i(0, 0, 0)
@@ -134,39 +131,55 @@ class CellBins:
         c = self.struct
         return sum(a.capacity for a in (c.start, c.key, c.index, c.x, c.rank))
 
-    def build(self, launch, x: wp.array, ids: wp.array, width, box: tuple) -> None:
-        """Bin the particles into the cells ``box`` = (first cell, cells a side)."""
-        first, dims = box
-        if tuple(self.struct.first) != first or tuple(self.struct.dims) != dims:
+    def build(self, launch, x: wp.array, ids: wp.array, radius, box: tuple) -> None:
+        """Bin the particles into the cells ``box`` (:func:`bin_box`) of a list of ``radius``."""
+        first, dims, edge = box
+        c = self.struct
+        if box != self.box:
             new = self.Cells()
             for name in ("key", "index", "x", "rank"):
-                setattr(new, name, getattr(self.struct, name))
+                setattr(new, name, getattr(c, name))
+            new.width = edge * float(radius)  # a power of 2 times it: exact, slabs stay whole
             new.first, new.dims = wp.vec3i(*first), wp.vec3i(*dims)
             new.start = wp.zeros(math.prod(dims) + 1, dtype=wp.int32, device=self.device)
-            self.struct = new
+            self.struct, self.box = new, box
+            c = new
         bin_kernel, starts_kernel = self.kernels
-        c = self.struct
-        launch(bin_kernel, self.count, [x, width, self.first, c], start=self.first,
+        launch(bin_kernel, self.count, [x, self.first, c], start=self.first,
                min_chunk=STREAMING_CHUNK)
         if self.count:
             wp.utils.radix_sort_pairs(c.key, c.index, self.count)
-        launch(starts_kernel, self.count, [c, self.count, x, ids, width],
-               min_chunk=STREAMING_CHUNK)
+        launch(starts_kernel, self.count, [c, self.count, x, ids, radius],
+               min_chunk=STREAMING_CHUNK, site=f"bins from {self.first}")
 
 
-def bin_box(dim: int, width: float, lower, upper, box: tuple | None) -> tuple:
-    """The cells (first cell, cells a side) of edge ``width`` for a list's bins over the
+#: the most cells of a list's bins (4 M: 16 MB of starts); a larger box takes wider cells
+MAX_BIN_CELLS = 1 << 22
+
+
+def bin_box(dim: int, radius: float, lower, upper, box: tuple | None) -> tuple:
+    """The cells (first cell, cells a side, edge in list radii) of a list's bins over the
     particles' box [lower, upper]: ``box`` if it holds it, else the box with two cells of margin
-    a side (at most MAX_CELLS a side: beyond, the particles share the border cells)."""
-    lo = [math.floor(lower[k] / width) if k < dim else 0 for k in range(3)]
-    hi = [math.floor(upper[k] / width) if k < dim else 0 for k in range(3)]
-    if box is not None and all(box[0][k] <= lo[k] and hi[k] < box[0][k] + box[1][k]
-                               for k in range(3)):
-        return box
+    a side, cells of one list radius, or of the fewest radii (a power of 2) that keep them within
+    MAX_BIN_CELLS (a box of a few particles gone far: a wider cell only adds candidates)."""
+    def cells(edge):
+        width = edge * radius
+        lo = [math.floor(lower[k] / width) if k < dim else 0 for k in range(3)]
+        hi = [math.floor(upper[k] / width) if k < dim else 0 for k in range(3)]
+        return lo, hi
+
+    if box is not None:
+        lo, hi = cells(box[2])
+        if all(box[0][k] <= lo[k] and hi[k] < box[0][k] + box[1][k] for k in range(3)):
+            return box
     margin = [2 if k < dim else 0 for k in range(3)]
-    first = tuple(lo[k] - margin[k] for k in range(3))
-    dims = tuple(min(MAX_CELLS[dim], hi[k] - lo[k] + 1 + 2 * margin[k]) for k in range(3))
-    return first, dims
+    edge = 1
+    while True:
+        lo, hi = cells(edge)
+        dims = tuple(hi[k] - lo[k] + 1 + 2 * margin[k] for k in range(3))
+        if math.prod(dims) <= MAX_BIN_CELLS:
+            return tuple(lo[k] - margin[k] for k in range(3)), dims, edge
+        edge *= 2
 
 
 class NeighbourSearch:
@@ -193,6 +206,7 @@ class NeighbourSearch:
         self.stale = True
         self.resuming = False  # the next build over x_build (a restart: where the run built)
         self.builds = 0
+        self.count_passes = 0  # builds that counted their rows first
         if mode == "list":
             #: the list's build bins the moving and the fixed particles apart: a fixed row
             #: scans moving ones only (most candidates of a wall are walls: in 3-D they were
@@ -229,7 +243,8 @@ class NeighbourSearch:
 
     def nbytes(self) -> int:
         """Memory a list holds: its rows (capacity), their starts and counts, the slabs, the
-        visiting order and its sort keys (the radix sort's 2n each), the scan's input."""
+        visiting order and its sort keys (the radix sort's 2n each), the scan's input, and the
+        build's cells (CellBins)."""
         if self.mode != "list":
             return 0
         nb = self.struct
@@ -298,20 +313,23 @@ class NeighbourSearch:
                min_chunk=STREAMING_CHUNK)
         wp.utils.radix_sort_pairs(self.row_keys, nb.rows, self.n_moving)
 
-        def fill(capacity: int, again: int = 0) -> None:
+        def fill(capacity: int, again: int = 0, site: str = "") -> None:
             # the second fill on one thread: it returns at once unless a row outgrew its room
-            # (12 of 656 builds in the main job), and handing a launch to a second thread costs
-            # about 0.1 ms on this machine (Python's lock passing between the threads)
+            # (none of the main job's 656 builds; 12 while a sort made the next build count),
+            # and handing a launch to a second thread costs about 0.1 ms on this machine (the
+            # GIL changing hands)
             launch(self.fill_kernel, self.n, [self.struct, moving, fixed, x, radius, capacity,
-                                              self.flags, again], split=not again)
+                                              self.flags, again], split=not again, site=site)
 
         def reserve(again: int = 0) -> None:
             launch(self.reserve_kernel, self.n, [self.struct.count, self.counts, self.flags,
-                                                 again], min_chunk=STREAMING_CHUNK)
+                                                 again], min_chunk=STREAMING_CHUNK,
+                   site=str(again))
             wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)
 
         if not self.counted:
-            fill(0)  # counts only
+            fill(0, site="count")  # counts only
+            self.count_passes += 1
         reserve()
         if self.struct.capacity == 0:  # the first build: its size, read once
             self.reserve(int(self.struct.start.numpy()[self.n]))
@@ -319,7 +337,7 @@ class NeighbourSearch:
         # where a row outgrew its room, room for the counts just taken, and a second fill
         # (without one, the scan gives the same starts and the fill returns at once)
         reserve(again=1)
-        fill(self.struct.capacity, again=1)
+        fill(self.struct.capacity, again=1, site="again")
         self.counted = True
         if not self.resuming:
             wp.copy(p.x_build, p.x)  # the particles' field, for the step report's displacement

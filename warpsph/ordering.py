@@ -7,12 +7,13 @@ output and every ``every`` steps (with a Verlet list, at its first rebuild that 
 faster neighbour loops once a flow has mixed.
 
 The order is canonical: the key is the cell of the position (a fixed edge for the whole run:
-kernel support times the median initial h; cells counted from the origin, as the hash
-grid's are) with ties broken by particle id, so it depends on positions and ids only, not on
-the order the particles arrived in. With the grid's cell edge (the water scheme's fixed h), the
-grid's query, which visits cells x fastest as the key counts them, hands a Verlet list's build
-each row nearly in index order, which its insertion sort then costs little. Fluid and wall
-particles are sorted within their own ranges (fluid stays first).
+kernel support times the median initial h, times the list's reach (radius + skin) / radius
+where the scheme has a Verlet list; cells counted from the origin, as the hash grid's are) with
+ties broken by particle id, so it depends on positions and ids only, not on the order the
+particles arrived in. With the list's cell edge, its build, which scans cells x fastest as the
+key counts them, meets each row's candidates nearly in index order, which its insertion sort
+then costs little. Fluid and wall particles are sorted within their own ranges (fluid stays
+first).
 
 The sort runs on the device: a key per particle, (range, cell, id) packed into an int64, then
 ``wp.utils.radix_sort_pairs`` and one gather per field; it gives exactly the order of

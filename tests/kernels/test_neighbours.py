@@ -6,7 +6,11 @@ import numpy as np
 import pytest
 import warp as wp
 
-from warpsph.config import NeighbourMode
+from warpsph.config import NeighbourMode, RunOptions, apply_overrides
+from warpsph.neighbours import MAX_BIN_CELLS, NeighbourSearch, bin_box
+from warpsph.ordering import MemoryOrder
+from warpsph.runner import run_scene
+from warpsph.scene import load_scene
 from warpsph.schemes.water.stages import FluidPass
 
 from ..device import DEVICE
@@ -16,11 +20,14 @@ STAGES = ("eos", "walls", "fluid")
 OUTPUTS = ("pressure", "rho_pred", "sound_speed", "drho_dt", "accel")
 
 
-def evaluate(mode, seed=3, dim=2, move=None, capacity=None):
+def evaluate(mode, seed=3, dim=2, move=None, capacity=None, shuffle=False):
     """The water stages over the grid or a list built before the particles moved by ``move``
-    (in units of the skin, in random directions)."""
+    (in units of the skin, in random directions); ``shuffle``: the particles shuffled first
+    (ids no longer the indices)."""
     model, scheme, p, ic = water_state(dim, seed=seed, neighbours=NeighbourMode(mode))
     search = scheme.neighbours
+    if shuffle:
+        shuffle_particles(model, scheme, p)
     if capacity is not None:  # rebuilt smaller than it needs
         search._replace(index=wp.zeros(capacity, dtype=wp.int32, device=DEVICE),
                         capacity=capacity)
@@ -74,34 +81,51 @@ def test_a_list_holds_while_the_particles_moved_less_than_half_the_skin():
 
 
 def test_particles_beyond_the_capacity_query_the_grid():
-    grid, _, model = evaluate("grid")
-    listed, scheme, _ = evaluate("list", capacity=200)  # room for a few particles only
+    """Rows beyond the capacity take their pairs from the grid by the rule that put the others
+    on the list's rows, (slab, id): shuffled particles, or index and id would agree."""
+    grid, _, model = evaluate("grid", shuffle=True)
+    listed, scheme, _ = evaluate("list", capacity=200, shuffle=True)  # room for a few only
     start = scheme.neighbours.struct.start.numpy()
     assert (start[1:] > 200).sum() > model.n // 2  # most particles took the fallback
     assert_same(grid, listed, model.n_fluid)
 
 
-@pytest.mark.parametrize("dim", [2, 3])
-def test_particles_outside_the_bins_box_share_its_border_cells(dim):
+@pytest.mark.parametrize("dim,edge", [(2, 1), (3, 1), (2, 2)])
+def test_particles_outside_the_bins_box_share_its_border_cells(dim, edge):
     """The build's cells cover the particles' box at the grid's last configure; particles that
-    moved out of it since fall into its border cells, and the list still holds every pair."""
+    moved out of it since fall into its border cells, and the list still holds every pair;
+    so with cells two list radii wide (a box too large for MAX_BIN_CELLS of one radius)."""
     grid, _, model = evaluate("grid", dim=dim)
     _, scheme, p, _ = water_state(dim, seed=3, neighbours=NeighbourMode("list"))
     search = scheme.neighbours
     x = p.x.numpy()
     centre = x.mean(axis=0)
-    width = search.radius + search.skin
+    width = edge * (search.radius + search.skin)
     search.grid.configure(search.grid.cell, centre, centre)  # a box of a point ...
     first = tuple(int(np.floor(centre[k] / width)) if k < dim else 0 for k in range(3))
-    search.box = (first, tuple(2 if k < dim else 1 for k in range(3)))  # ... in 2 cells a side
+    side = 2 // edge  # ... two list radii a side
+    search.box = (first, tuple(side if k < dim else 1 for k in range(3)), edge)
     search.invalidate()
     for name in ("neighbours", *STAGES):
         scheme.stage(name)(p)
     assert tuple(search.bins[0].struct.dims) == search.box[1]
     cells = np.floor(x[:, :dim] / width) - np.array(first[:dim])
-    assert ((cells < 0) | (cells > 1)).any(axis=1).mean() > 0.5  # most outside the box
+    assert ((cells < 0) | (cells >= side)).any(axis=1).mean() > 0.5  # most outside the box
     listed = {name: getattr(p, name).numpy().copy() for name in OUTPUTS}
     assert_same(grid, listed, model.n_fluid)
+
+
+def test_the_bins_box_holds_the_particles_within_its_cell_budget():
+    """A box kept while it holds the particles; one of a few particles gone far takes cells of
+    2^k list radii, within MAX_BIN_CELLS."""
+    box = bin_box(3, 0.1, (0.0, 0.0, 0.0), (1.0, 0.5, 0.5), None)
+    assert box == ((-2, -2, -2), (15, 10, 10), 1)
+    assert bin_box(3, 0.1, (0.1, 0.0, 0.0), (1.05, 0.5, 0.5), box) is box
+    far = bin_box(3, 0.1, (0.0, 0.0, 0.0), (1.0e4, 0.5, 0.5), box)
+    first, dims, edge = far
+    assert edge > 1 and edge & (edge - 1) == 0 and np.prod(dims) <= MAX_BIN_CELLS
+    assert first[0] * edge * 0.1 <= 0.0 and (first[0] + dims[0]) * edge * 0.1 > 1.0e4
+    assert bin_box(2, 0.1, (0.0, 0.0, 0.0), (1.0, 0.5, 0.0), None)[1][2] == 1
 
 
 def test_a_walls_list_holds_only_the_fluid():
@@ -158,10 +182,9 @@ def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     assert 0 < colour.sum() < nf  # both colours
 
 
-def shuffled(dim, seed=5):
-    """The water state with its fluid and its walls shuffled (ids no longer the indices) and
-    its list built."""
-    model, scheme, p, ic = water_state(dim, seed=3, neighbours=NeighbourMode("list"))
+def shuffle_particles(model, scheme, p, seed=5):
+    """Shuffle the fluid and the walls (ids no longer the indices); the list, if any, is
+    rebuilt, counting afresh."""
     rng = np.random.default_rng(seed)
     order = np.r_[rng.permutation(model.n_fluid),
                   model.n_fluid + rng.permutation(model.n - model.n_fluid)]
@@ -169,7 +192,13 @@ def shuffled(dim, seed=5):
     scheme.neighbours.invalidate()
     scheme.neighbours.sorted(None, model.launch)
     scheme.stage("neighbours")(p)
-    return model, scheme, p, order
+    return order
+
+
+def shuffled(dim):
+    """The water state with its particles shuffled and its list built."""
+    model, scheme, p, ic = water_state(dim, seed=3, neighbours=NeighbourMode("list"))
+    return model, scheme, p, shuffle_particles(model, scheme, p)
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -187,11 +216,47 @@ def test_a_rows_count_follows_its_particle_through_a_sort(dim):
     search.sorted(wp.array(order.astype(np.int32), dtype=wp.int32, device=DEVICE), model.launch)
     assert search.counted
     np.testing.assert_array_equal(search.struct.count.numpy(), counts[order])
+    passes = search.count_passes
+    search.invalidate()
+    scheme.stage("neighbours")(p)  # reserves from the counts carried along: no count pass
+    assert search.count_passes == passes and search.flags.numpy()[0] == 0  # and one fill
+    index = search.struct.index.numpy()
+    start, count = search.struct.start.numpy(), search.struct.count.numpy()
+    rows = [index[start[i]:start[i] + count[i]] for i in range(model.n)]
     search.invalidate()
     search.counted = False  # count the sorted particles afresh
     scheme.stage("neighbours")(p)
     np.testing.assert_array_equal(search.struct.count.numpy(), counts[order])
-    assert search.flags.numpy()[0] == 0
+    index, start = search.struct.index.numpy(), search.struct.start.numpy()
+    for i in range(model.n):
+        np.testing.assert_array_equal(index[start[i]:start[i] + counts[order][i]], rows[i])
+
+
+def test_a_run_counts_its_rows_once(tmp_path, monkeypatch):
+    """In a run, the builds after the device's sorts reserve from the counts the sorts carried
+    along: only the list's first build counts its rows."""
+    searches, sorts = [], []
+    update, sort = NeighbourSearch.update, MemoryOrder.sort
+
+    def spied_update(self, p, launch):
+        if all(s is not self for s in searches):
+            searches.append(self)
+        update(self, p, launch)
+
+    def spied_sort(self, *args):
+        sorts.append(1)
+        sort(self, *args)
+
+    monkeypatch.setattr(NeighbourSearch, "update", spied_update)
+    monkeypatch.setattr(MemoryOrder, "sort", spied_sort)
+    scene = load_scene("dam-break")
+    result = run_scene(scene, apply_overrides(scene.defaults(), ["dx=0.04", "t_end=0.05"]),
+                       RunOptions(device=DEVICE, quiet=True, outputs=1, reorder_every=5),
+                       tmp_path / "run")
+    assert result.ok
+    (search,) = searches
+    assert len(sorts) >= 3 and search.builds >= len(sorts)  # a build after each sort
+    assert search.count_passes == 1
 
 
 def test_rows_that_outgrew_their_room_are_filled_again():

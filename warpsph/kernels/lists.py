@@ -5,10 +5,12 @@ starts): the fill writes each row's candidates, sorted by index (so the order of
 does not depend on when the list was built, and a restart repeats it bit for bit), and its
 count. A row whose candidates outgrew its room sets a flag; the build then reserves again from
 the counts just taken and fills once more (launches that do nothing while the flag is clear,
-so the host never waits for it), so a list is always whole. The first build counts first, with
-a fill into no room; a sort of the particles carries the counts along (a row's count does not
-depend on the indices, see below). In the main job 12 of 253 builds that reserved from counts
-filled twice (with an eighth plus 2: 178).
+so the host never waits for it), so a list is always whole. A list's first build (at a run's
+start, a restart, a redistribution over ranks, after the host's sort) counts first, with a
+fill into no room; the device's sort of the particles carries the counts along (a row's count
+does not depend on the indices, see below). In the main job none of the 656 builds filled twice
+(while each sort made the next build count, 12 of the 253 others did; with an eighth plus 2
+of room, 178).
 
 The fill scans cells of its own (:func:`cells_struct`: the moving and the fixed particles
 binned apart into a dense box of cells as wide as the list radius, each cell's particles with
@@ -61,6 +63,7 @@ def cells_struct(T):
 
     @wp.struct
     class Cells:
+        width: T  # the cells' edge: the list radius, or a whole multiple of it in a huge box
         first: wp.vec3i  # floor(x / width) of the box's first cell
         dims: wp.vec3i
         start: wp.array(dtype=wp.int32)  # dims product + 1
@@ -81,11 +84,12 @@ def list_kernels(T):
     lowest = wp.int64(-(1 << 62))  # below every rank (|slab| < 2^31)
 
     @wp.func
-    def cell_of(cells: Cells, x: V, width: T) -> wp.vec3i:
+    def cell_of(cells: Cells, x: V) -> wp.vec3i:
         """The (clamped) cell of x."""
         c = wp.vec3i(0, 0, 0)
         for k in range(3):
-            c[k] = wp.clamp(int(wp.floor(x[k] / width)) - cells.first[k], 0, cells.dims[k] - 1)
+            c[k] = wp.clamp(int(wp.floor(x[k] / cells.width)) - cells.first[k], 0,
+                            cells.dims[k] - 1)
         return c
 
     @wp.func
@@ -99,11 +103,10 @@ def list_kernels(T):
         return wp.int64(wp.int32(wp.floor(x[0] / width))) * base + wp.int64(id)
 
     @wp.kernel(enable_backward=False)
-    def bin_cells(offset: int, x: wp.array(dtype=V), width: T, first_particle: int,
-                  cells: Cells):
+    def bin_cells(offset: int, x: wp.array(dtype=V), first_particle: int, cells: Cells):
         """Each particle's cell, the sort's key (its index the value)."""
         i = wp.tid() + offset
-        c = cell_of(cells, x[i], width)
+        c = cell_of(cells, x[i])
         cells.key[i - first_particle] = linear(cells, c[0], c[1], c[2])
         cells.index[i - first_particle] = i
 
@@ -159,8 +162,9 @@ def list_kernels(T):
     def scan(nb: Neighbours, cells: Cells, i: int, xi: V, rank_i: wp.int64, radius2: T,
              lower: wp.vec3i, upper: wp.vec3i, first: int, room: int, c: int) -> int:
         """Row i's candidates among the particles of the cells [lower, upper] (each row of x
-        cells one contiguous run of the binned particles; rank_i >= 0: those later in (slab,
-        id) order only) written from ``first + c`` while they fit ``room``; the count so far."""
+        cells one contiguous run of the binned particles) ranked above ``rank_i`` (later in
+        (slab, id) order; ``lowest``: all), written from ``first + c`` while they fit
+        ``room``; the count so far."""
         for z in range(lower[2], upper[2] + 1):
             for y in range(lower[1], upper[1] + 1):
                 row = linear(cells, 0, y, z)
@@ -179,8 +183,8 @@ def list_kernels(T):
         """Row i's candidates into its room (none where it lies beyond ``capacity``), sorted, and
         their count; ``flags[0]`` = 1 where a row's candidates outgrew its room (``again``: the
         second fill, only if one did). A moving row's moving partners follow it in slab order,
-        so lie in its cell's column of cells or the next (the cells are as wide as the slabs);
-        its fixed ones, and a fixed row's moving ones, in the three columns about it."""
+        so lie in its cell's column of cells or the next (a cell's edge is a whole number of
+        slabs); its fixed ones, and a fixed row's moving ones, in the three columns about it."""
         i = wp.tid() + offset
         if again != 0 and flags[0] == 0:
             return
@@ -190,7 +194,7 @@ def list_kernels(T):
             room = nb.start[i + 1] - first
         xi = x[i]
         radius2 = radius * radius
-        ci = cell_of(moving, xi, radius)
+        ci = cell_of(moving, xi)
         lower = wp.vec3i(ci[0] - 1, wp.max(ci[1] - 1, 0), wp.max(ci[2] - 1, 0))
         upper = wp.vec3i(wp.min(ci[0] + 1, moving.dims[0] - 1),
                          wp.min(ci[1] + 1, moving.dims[1] - 1),

@@ -34,7 +34,7 @@ from .common import vector_type
 
 @wp.struct
 class Neighbours:
-    grid: wp.uint64  # the hash grid (the list's build, in "list" mode)
+    grid: wp.uint64  # the hash grid (in "list" mode over the positions at the build)
     start: wp.array(dtype=wp.int32)  # CSR offsets of the rows' room, n + 1 ("list" mode)
     count: wp.array(dtype=wp.int32)  # the candidates of each row, at most its room
     index: wp.array(dtype=wp.int32)  # the candidates, by particle
