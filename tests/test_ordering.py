@@ -24,6 +24,11 @@ def test_cell_order_is_canonical_and_sorted_by_cell():
     cell = np.floor(x[order] / 0.1).astype(int)
     key = (cell[:, 2] * 10 + cell[:, 1]) * 10 + cell[:, 0]
     assert np.all(np.diff(key[:400]) >= 0) and np.all(np.diff(key[400:]) >= 0)
+    # counted x slowest (a half Verlet list's scheme), z fastest
+    order = cell_order(x, ids, 0.1, [(0, 400), (400, 500)], x_slowest=True)
+    cell = np.floor(x[order] / 0.1).astype(int)
+    key = (cell[:, 0] * 10 + cell[:, 1]) * 10 + cell[:, 2]
+    assert np.all(np.diff(key[:400]) >= 0) and np.all(np.diff(key[400:]) >= 0)
 
 
 def run(tmp_path, reorder_every):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import warp as wp
 
-from warpsph.config import Precision, RunOptions, apply_overrides
+from warpsph.config import NeighbourMode, Precision, RunOptions, apply_overrides
 from warpsph.kernels.reduce import Report
 from warpsph.ordering import MemoryOrder, cell_order
 from warpsph.particles import InitialConditions, Model
@@ -118,14 +118,19 @@ def test_the_report_is_the_same_on_one_and_two_threads():
     assert records[0] == records[1]
 
 
-def test_sort_on_the_device_is_the_hosts_canonical_order():
-    model, scheme, p, ic = water_state(3, seed=11)
+@pytest.mark.parametrize("mode", ["grid", "list"])
+def test_sort_on_the_device_is_the_hosts_canonical_order(mode):
+    """Cells counted x fastest, or x slowest for a half list's scheme (its passes visit the
+    rows in bands along x)."""
+    model, scheme, p, ic = water_state(3, seed=11, neighbours=NeighbourMode(mode))
     rng = np.random.default_rng(2)
     order = rng.permutation(model.n_fluid)  # a scrambled memory order of the fluid
     scheme.permute(p, np.concatenate([order, np.arange(model.n_fluid, model.n)]))
     x, ids = p.x.numpy().copy(), p.id.numpy().copy()
-    expected = ids[cell_order(x, ids, 0.13, [(0, model.n_fluid), (model.n_fluid, model.n)])]
     sorter = MemoryOrder(scheme, 0.13, every=1)
+    assert sorter.x_slowest == (mode == "list")
+    expected = ids[cell_order(x, ids, 0.13, [(0, model.n_fluid), (model.n_fluid, model.n)],
+                              x_slowest=sorter.x_slowest)]
     sorter.sort(p, x.min(axis=0), x.max(axis=0))
     np.testing.assert_array_equal(p.id.numpy(), expected)
     by_id = np.argsort(p.id.numpy())

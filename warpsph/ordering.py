@@ -10,10 +10,13 @@ The order is canonical: the key is the cell of the position (a fixed edge for th
 kernel support times the median initial h, times the list's reach (radius + skin) / radius
 where the scheme has a Verlet list; cells counted from the origin, as the hash grid's are) with
 ties broken by particle id, so it depends on positions and ids only, not on the order the
-particles arrived in. With the list's cell edge, its build, which scans cells x fastest as the
-key counts them, meets each row's candidates nearly in index order, which its insertion sort
-then costs little. Fluid and wall particles are sorted within their own ranges (fluid stays
-first).
+particles arrived in. The cells are counted x fastest, or, for a scheme with a half Verlet
+list, x slowest: its passes visit the rows in bands along x (slabs), which then lie together in
+memory, and its build, which scans its cells in the same order with the same edge, meets each
+row's candidates nearly in index order, which its insertion sort then costs little (at 86018
+particles, the same state sorted both ways: the fluid pass 27.4-27.8 against 28.3-29.0 ms, the
+build 32.6-33.8 against 34.0-34.6). Fluid and wall particles are sorted within their own
+ranges (fluid stays first).
 
 The sort runs on the device: a key per particle, (range, cell, id) packed into an int64, then
 ``wp.utils.radix_sort_pairs`` and one gather per field; it gives exactly the order of
@@ -33,13 +36,16 @@ from .launch import STREAMING_CHUNK
 
 
 def cell_order(x: np.ndarray, ids: np.ndarray, cell: float,
-               ranges: list[tuple[int, int]]) -> np.ndarray:
+               ranges: list[tuple[int, int]], x_slowest: bool = False) -> np.ndarray:
     """The permutation that sorts each [start, stop) of ``ranges`` by (cell of edge ``cell``,
-    id)."""
+    id), the cells counted x fastest (``x_slowest``: x slowest, z fastest)."""
     cells = np.floor(np.asarray(x, dtype=np.float64) / cell).astype(np.int64)
     index = cells - cells.min(axis=0)  # the hash grid's cells, from the box's first one
     dims = index.max(axis=0) + 1
-    key = (index[:, 2] * dims[1] + index[:, 1]) * dims[0] + index[:, 0]
+    if x_slowest:
+        key = (index[:, 0] * dims[1] + index[:, 1]) * dims[2] + index[:, 2]
+    else:
+        key = (index[:, 2] * dims[1] + index[:, 1]) * dims[0] + index[:, 0]
     order = np.empty(len(x), dtype=np.int64)
     for start, stop in ranges:
         order[start:stop] = start + np.lexsort((ids[start:stop], key[start:stop]))
@@ -53,15 +59,19 @@ def key_kernel(T):
     @wp.kernel(enable_backward=False)
     def cell_keys(offset: int, x: wp.array(dtype=V), ids: wp.array(dtype=wp.int32), n_moving: int,
                   first: wp.vec3d, dims: wp.vec3d, cell: wp.float64, shift: wp.int64,
-                  keys: wp.array(dtype=wp.int64), index: wp.array(dtype=wp.int32)):
+                  x_slowest: int, keys: wp.array(dtype=wp.int64),
+                  index: wp.array(dtype=wp.int32)):
         """key = ((wall, cell) , id) in base 2^31 = ``shift``: the (range, cell, id) order;
-        cells of edge ``cell`` from the origin, counted from the box's ``first``."""
+        cells of edge ``cell`` from the origin, counted from the box's ``first``, x fastest
+        (``x_slowest``: z fastest)."""
         i = wp.tid() + offset
         c = wp.vec3d(x[i]) / cell
         ix = wp.int64(wp.floor(c[0]) - first[0])
         iy = wp.int64(wp.floor(c[1]) - first[1])
         iz = wp.int64(wp.floor(c[2]) - first[2])
         key = (iz * wp.int64(dims[1]) + iy) * wp.int64(dims[0]) + ix
+        if x_slowest != 0:
+            key = (ix * wp.int64(dims[1]) + iy) * wp.int64(dims[2]) + iz
         if i >= n_moving:
             key = key + shift  # walls after the fluid
         keys[i] = key * shift + wp.int64(ids[i])
@@ -102,6 +112,9 @@ class MemoryOrder:
 
     def __init__(self, scheme, cell: float, every: int):
         self.scheme, self.cell, self.every = scheme, cell, every
+        #: a half Verlet list's passes visit its rows slab by slab (bands along x): its cells
+        #: counted x slowest, so that a slab's rows lie together in memory
+        self.x_slowest = scheme.neighbours.mode == "list"
         self.host_sorted = False  # the last sort was the host's (no device keys)
         model = scheme.model
         self.model = model
@@ -135,14 +148,15 @@ class MemoryOrder:
         dims = np.floor(np.asarray(upper, dtype=np.float64) / self.cell) - first + 1
         model = self.model
         if math.prod(dims) >= 2**31 or model.n >= 2**31:
-            order = cell_order(p.x.numpy(), p.id.numpy(), self.cell, self.ranges)
+            order = cell_order(p.x.numpy(), p.id.numpy(), self.cell, self.ranges,
+                               self.x_slowest)
             self.scheme.permute(p, order)
             self.host_sorted = True
             return
         self.host_sorted = False
         model.launch(key_kernel(model.scalar), model.n,
                      [p.x, p.id, model.n_moving, wp.vec3d(*first), wp.vec3d(*dims), self.cell,
-                      2**31, self.keys, self.index], split=False)
+                      2**31, int(self.x_slowest), self.keys, self.index], split=False)
         wp.utils.radix_sort_pairs(self.keys, self.index, model.n)
         for f in self.scheme.fields:
             array = getattr(p, f.name)

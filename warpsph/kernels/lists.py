@@ -54,7 +54,7 @@ from .loop import Neighbours
 @functools.cache
 def cells_struct(T):
     """The struct of a range of particles binned into a dense box of cells as wide as the list
-    radius (x fastest), as CSR: the particles of cell c are ``index[start[c]:start[c + 1]]``,
+    radius (x slowest), as CSR: the particles of cell c are ``index[start[c]:start[c + 1]]``,
     in increasing index, with their positions ``x`` and their (slab, id) order ``rank`` beside
     them (so a build reads contiguous memory). A particle outside the box is binned into the
     nearest cell, so a query that clamps its cells the same way still finds every particle
@@ -94,7 +94,8 @@ def list_kernels(T):
 
     @wp.func
     def linear(cells: Cells, x: int, y: int, z: int) -> int:
-        return (z * cells.dims[1] + y) * cells.dims[0] + x
+        """A cell's number, x slowest (as the memory order of a list's scheme counts them)."""
+        return (x * cells.dims[1] + y) * cells.dims[2] + z
 
     @wp.func
     def rank_of(x: V, width: T, id: int) -> wp.int64:
@@ -159,22 +160,35 @@ def list_kernels(T):
         room[i] = counts[i] + counts[i] // 4 + 4
 
     @wp.func
-    def scan(nb: Neighbours, cells: Cells, i: int, xi: V, rank_i: wp.int64, radius2: T,
+    def run(nb: Neighbours, cells: Cells, xi: V, rank_i: wp.int64, radius2: T, begin: int,
+            end: int, first: int, room: int, c: int) -> int:
+        """Row i's candidates among the binned particles [begin, end) ranked above ``rank_i``
+        (later in (slab, id) order; ``lowest``: all), written from ``first + c`` while they
+        fit ``room``; the count so far."""
+        for k in range(begin, end):
+            dx = xi - cells.x[k]
+            if wp.dot(dx, dx) < radius2:
+                if cells.rank[k] > rank_i:
+                    if c < room:
+                        nb.index[first + c] = cells.index[k]
+                    c += 1
+        return c
+
+    @wp.func
+    def scan(nb: Neighbours, cells: Cells, xi: V, rank_i: wp.int64, radius2: T,
              lower: wp.vec3i, upper: wp.vec3i, first: int, room: int, c: int) -> int:
-        """Row i's candidates among the particles of the cells [lower, upper] (each row of x
-        cells one contiguous run of the binned particles) ranked above ``rank_i`` (later in
-        (slab, id) order; ``lowest``: all), written from ``first + c`` while they fit
-        ``room``; the count so far."""
-        for z in range(lower[2], upper[2] + 1):
-            for y in range(lower[1], upper[1] + 1):
-                row = linear(cells, 0, y, z)
-                for k in range(cells.start[row + lower[0]], cells.start[row + upper[0] + 1]):
-                    dx = xi - cells.x[k]
-                    if wp.dot(dx, dx) < radius2:
-                        if cells.rank[k] > rank_i:
-                            if c < room:
-                                nb.index[first + c] = cells.index[k]
-                            c += 1
+        """:func:`run` over the cells [lower, upper]: each column of z cells one contiguous
+        run of the binned particles, in 2-D each column of y cells."""
+        for x in range(lower[0], upper[0] + 1):
+            if cells.dims[2] == 1:
+                c = run(nb, cells, xi, rank_i, radius2,
+                        cells.start[linear(cells, x, lower[1], 0)],
+                        cells.start[linear(cells, x, upper[1], 0) + 1], first, room, c)
+            else:
+                for y in range(lower[1], upper[1] + 1):
+                    c = run(nb, cells, xi, rank_i, radius2,
+                            cells.start[linear(cells, x, y, lower[2])],
+                            cells.start[linear(cells, x, y, upper[2]) + 1], first, room, c)
         return c
 
     @wp.kernel(enable_backward=False)
@@ -203,11 +217,11 @@ def list_kernels(T):
         every = lowest
         c = int(0)
         if i < nb.n_moving:
-            c = scan(nb, moving, i, xi, rank_of(xi, radius, nb.id[i]), radius2,
+            c = scan(nb, moving, xi, rank_of(xi, radius, nb.id[i]), radius2,
                      wp.vec3i(ci[0], lower[1], lower[2]), upper, first, room, c)
-            c = scan(nb, fixed, i, xi, every, radius2, around, upper, first, room, c)
+            c = scan(nb, fixed, xi, every, radius2, around, upper, first, room, c)
         else:
-            c = scan(nb, moving, i, xi, every, radius2, around, upper, first, room, c)
+            c = scan(nb, moving, xi, every, radius2, around, upper, first, room, c)
         nb.count[i] = c
         if c > room and room > 0 and again == 0:
             flags[0] = 1
