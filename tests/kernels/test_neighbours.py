@@ -47,6 +47,12 @@ def evaluate(mode, seed=3, dim=2, move=None, capacity=None, shuffle=False):
     return {name: getattr(p, name).numpy().copy() for name in OUTPUTS}, scheme, model
 
 
+def rows_of(nb, n):
+    """The candidates of each of the first ``n`` rows of a list (its struct)."""
+    start, count, index = nb.start.numpy(), nb.count.numpy(), nb.index.numpy()
+    return [index[start[i]:start[i] + count[i]] for i in range(n)]
+
+
 def assert_same(a, b, n_fluid):
     for name in OUTPUTS:
         x, y = a[name], b[name]
@@ -132,10 +138,7 @@ def test_a_walls_list_holds_only_the_fluid():
     """No pass sums a wall-wall pair: the walls' rows list the fluid within reach only, and the
     fluid's rows list the walls within reach."""
     _, scheme, model = evaluate("list")
-    start = scheme.neighbours.struct.start.numpy()
-    count = scheme.neighbours.struct.count.numpy()
-    index = scheme.neighbours.struct.index.numpy()
-    rows = [index[start[i]:start[i] + count[i]] for i in range(model.n)]
+    rows = rows_of(scheme.neighbours.struct, model.n)
     assert all((row < model.n_fluid).all() for row in rows[model.n_fluid:])
     assert any(len(row) for row in rows[model.n_fluid:])  # walls next to the water see it
     assert any((row >= model.n_fluid).any() for row in rows[:model.n_fluid])
@@ -152,7 +155,7 @@ def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     model, scheme, p, _ = shuffled(dim)
     search = scheme.neighbours
     nb, n, nf = search.struct, model.n, model.n_fluid
-    start, count, index = nb.start.numpy(), nb.count.numpy(), nb.index.numpy()
+    start, count = nb.start.numpy(), nb.count.numpy()
     slab = nb.slab.numpy()
     x, ids = p.x.numpy(), p.id.numpy()
     assert (ids != np.arange(n)).any()
@@ -160,9 +163,9 @@ def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     assert np.array_equal(slab, np.floor(x[:, 0] / reach).astype(np.int32))
     d = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=-1)
     listed = np.zeros((n, n), dtype=int)
-    for i in range(n):
-        assert count[i] <= start[i + 1] - start[i]  # the row fits its room
-        listed[i, index[start[i]:start[i] + count[i]]] += 1
+    assert (count <= np.diff(start)).all()  # each row fits its room
+    for i, row in enumerate(rows_of(nb, n)):
+        listed[i, row] += 1
     fluid = np.arange(n) < nf
     near = (d < reach) & ~np.eye(n, dtype=bool)
     both = near & fluid[:, None] & fluid[None, :]
@@ -182,12 +185,17 @@ def test_the_half_list_holds_each_fluid_pair_once_on_safe_rows(dim):
     assert 0 < colour.sum() < nf  # both colours
 
 
+def shuffled_order(model, seed):
+    """A random order of the fluid and one of the walls (the fluid staying first)."""
+    rng = np.random.default_rng(seed)
+    return np.r_[rng.permutation(model.n_fluid),
+                 model.n_fluid + rng.permutation(model.n - model.n_fluid)]
+
+
 def shuffle_particles(model, scheme, p, seed=5):
     """Shuffle the fluid and the walls (ids no longer the indices); the list, if any, is
     rebuilt, counting afresh."""
-    rng = np.random.default_rng(seed)
-    order = np.r_[rng.permutation(model.n_fluid),
-                  model.n_fluid + rng.permutation(model.n - model.n_fluid)]
+    order = shuffled_order(model, seed)
     scheme.permute(p, order)
     scheme.neighbours.invalidate()
     scheme.neighbours.sorted(None, model.launch)
@@ -209,9 +217,7 @@ def test_a_rows_count_follows_its_particle_through_a_sort(dim):
     model, scheme, p, _ = shuffled(dim)
     search = scheme.neighbours
     counts = search.struct.count.numpy().copy()
-    rng = np.random.default_rng(7)
-    order = np.r_[rng.permutation(model.n_fluid),
-                  model.n_fluid + rng.permutation(model.n - model.n_fluid)]
+    order = shuffled_order(model, seed=7)
     scheme.permute(p, order)
     search.sorted(wp.array(order.astype(np.int32), dtype=wp.int32, device=DEVICE), model.launch)
     assert search.counted
@@ -220,16 +226,13 @@ def test_a_rows_count_follows_its_particle_through_a_sort(dim):
     search.invalidate()
     scheme.stage("neighbours")(p)  # reserves from the counts carried along: no count pass
     assert search.count_passes == passes and search.flags.numpy()[0] == 0  # and one fill
-    index = search.struct.index.numpy()
-    start, count = search.struct.start.numpy(), search.struct.count.numpy()
-    rows = [index[start[i]:start[i] + count[i]] for i in range(model.n)]
+    rows = rows_of(search.struct, model.n)
     search.invalidate()
     search.counted = False  # count the sorted particles afresh
     scheme.stage("neighbours")(p)
     np.testing.assert_array_equal(search.struct.count.numpy(), counts[order])
-    index, start = search.struct.index.numpy(), search.struct.start.numpy()
-    for i in range(model.n):
-        np.testing.assert_array_equal(index[start[i]:start[i] + counts[order][i]], rows[i])
+    for fresh, row in zip(rows_of(search.struct, model.n), rows):
+        np.testing.assert_array_equal(fresh, row)
 
 
 def test_a_run_counts_its_rows_once(tmp_path, monkeypatch):

@@ -178,17 +178,16 @@ def list_kernels(T):
     def scan(nb: Neighbours, cells: Cells, xi: V, rank_i: wp.int64, radius2: T,
              lower: wp.vec3i, upper: wp.vec3i, first: int, room: int, c: int) -> int:
         """:func:`run` over the cells [lower, upper]: each column of z cells one contiguous
-        run of the binned particles, in 2-D each column of y cells."""
+        run of the binned particles; with one z cell (2-D), each column of y cells."""
+        rows = 1  # the y cells of one run
+        if cells.dims[2] == 1:
+            rows = upper[1] - lower[1] + 1
         for x in range(lower[0], upper[0] + 1):
-            if cells.dims[2] == 1:
+            for y in range(lower[1], upper[1] + 1, rows):
                 c = run(nb, cells, xi, rank_i, radius2,
-                        cells.start[linear(cells, x, lower[1], 0)],
-                        cells.start[linear(cells, x, upper[1], 0) + 1], first, room, c)
-            else:
-                for y in range(lower[1], upper[1] + 1):
-                    c = run(nb, cells, xi, rank_i, radius2,
-                            cells.start[linear(cells, x, y, lower[2])],
-                            cells.start[linear(cells, x, y, upper[2]) + 1], first, room, c)
+                        cells.start[linear(cells, x, y, lower[2])],
+                        cells.start[linear(cells, x, y + rows - 1, upper[2]) + 1], first, room,
+                        c)
         return c
 
     @wp.kernel(enable_backward=False)
@@ -214,14 +213,13 @@ def list_kernels(T):
                          wp.min(ci[1] + 1, moving.dims[1] - 1),
                          wp.min(ci[2] + 1, moving.dims[2] - 1))
         around = wp.vec3i(wp.max(lower[0], 0), lower[1], lower[2])
-        every = lowest
         c = int(0)
         if i < nb.n_moving:
             c = scan(nb, moving, xi, rank_of(xi, radius, nb.id[i]), radius2,
                      wp.vec3i(ci[0], lower[1], lower[2]), upper, first, room, c)
-            c = scan(nb, fixed, xi, every, radius2, around, upper, first, room, c)
+            c = scan(nb, fixed, xi, lowest, radius2, around, upper, first, room, c)
         else:
-            c = scan(nb, moving, xi, every, radius2, around, upper, first, room, c)
+            c = scan(nb, moving, xi, lowest, radius2, around, upper, first, room, c)
         nb.count[i] = c
         if c > room and room > 0 and again == 0:
             flags[0] = 1

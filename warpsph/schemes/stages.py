@@ -33,9 +33,8 @@ class FindNeighbours:
                     f"{self.search.radius:.4g} + a skin {self.search.skin:.4g} (CSR built over "
                     "cells of the list radius, each pair of fluid particles on one row, visited "
                     "in slabs of even then odd number, a wall's row only the fluid's), rebuilt "
-                    "when a "
-                    "particle may have moved half the skin, after a sort by cell, or when it "
-                    "outgrew its capacity")
+                    "when a particle may have moved half the skin, after a sort by cell, or "
+                    "when it outgrew its capacity")
         return "wp.HashGrid rebuilt over the predicted positions, cell = kernel support"
 
     def __call__(self, p) -> None:
