@@ -395,8 +395,11 @@ class Simulation:
         """Load (compiling where not cached) every Warp module the run launches."""
         device = wp.get_device(self.model.device)
         kernels = self.scheme.kernels + self.report.kernels + self.order.kernels
+        # a CPU launch runs a module built for blocks of 1 thread (Warp's default there), not
+        # the module's default of 256, which a plain load() would build in vain
+        block_dim = 1 if device.is_cpu else None
         for module in {k.module.name: k.module for k in kernels}.values():
-            module.load(device)
+            module.load(device, block_dim=block_dim)
 
     # -- the loop -----------------------------------------------------------------------------
     def run(self) -> RunResult:
