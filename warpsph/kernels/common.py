@@ -1,5 +1,8 @@
 """Shared helpers for the kernel factories: scalar types and module names."""
 
+import functools
+from types import SimpleNamespace
+
 import warp as wp
 
 from ..config import Precision, SmoothingKind
@@ -12,9 +15,39 @@ def scalar_type(precision: Precision):
     return SCALARS[precision]
 
 
-def vector_type(scalar):
-    """The vec3 type over a Warp scalar type (vec3f or vec3d)."""
-    return wp.types.vector(3, scalar)
+def vector_type(scalar, length: int = 3):
+    """The vector type of ``length`` (3: vec3f or vec3d) over a Warp scalar type."""
+    return wp.types.vector(length, scalar)
+
+
+@functools.cache
+def vector_maps(scalar, length: int) -> SimpleNamespace:
+    """``vector`` (the vector of ``length`` components over ``scalar``), ``narrow(x)`` (a vec3's
+    first ``length`` components) and ``widen(y)`` (back to a vec3, zeros after): for a pass
+    that works in the problem's dimension while the particles keep vec3 fields (warp's hash
+    grid, the outputs)."""
+    V, W = vector_type(scalar), vector_type(scalar, length)
+    zero = scalar(0.0)
+
+    @wp.func
+    def narrow(x: V) -> W:
+        if wp.static(length == 3):
+            return x
+        elif wp.static(length == 2):
+            return W(x[0], x[1])
+        else:
+            return W(x[0])
+
+    @wp.func
+    def widen(y: W) -> V:
+        if wp.static(length == 3):
+            return y
+        elif wp.static(length == 2):
+            return V(y[0], y[1], zero)
+        else:
+            return V(y[0], zero, zero)
+
+    return SimpleNamespace(vector=W, narrow=narrow, widen=widen)
 
 
 def matrix_type(scalar):

@@ -23,13 +23,17 @@ for every candidate j with r_ij < radius (``me`` holds what the kernel loaded of
 
 Either way the distance test below keeps the candidates inside ``radius``, and each pair
 function decides what r = 0 means for its sums (the self term of a density sum; no gradient).
+A candidate outside is skipped with ``continue``, and the sums are assigned at the top of the
+loop's body: Warp turns an assignment inside an ``if`` into a select between the old and the
+new struct, which the CPU compiler kept in memory (a loop over the main job's list with an
+empty pair took 0.92 ms that way, 0.35 ms this way).
 """
 
 import functools
 
 import warp as wp
 
-from .common import vector_type
+from .common import vector_maps, vector_type
 
 
 @wp.struct
@@ -58,38 +62,64 @@ def follows(nb: Neighbours, i: int, j: int) -> bool:
     return sj > si or (sj == si and nb.id[j] > nb.id[i])
 
 
+@wp.func
+def non_negative(j: int) -> int:
+    """j (a particle index, never negative) in a form the CPU compiler knows is not negative:
+    Warp wraps a negative array index the Python way, a test and an add on every access, which
+    this lets the compiler drop (the main job's fluid pass 5 % faster)."""
+    return j & 0x7FFFFFFF
+
+
 @functools.cache
-def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid"):
+def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid", position=None,
+                   length: int = 3):
     """``loop(nb, particles, params, me, i, x_i, radius, acc) -> acc``: ``pair`` folded over
-    the neighbours j of x_i with |x_i - x_j| < radius (x_ij = x_i - x_j)."""
+    the neighbours j of x_i with |x_i - x_j| < radius (x_ij = x_i - x_j). ``position(particles,
+    j)``: x_j as a vector of ``length`` components (default ``particles.x[j]``, a vec3), so a
+    pass may read its neighbours from a view of its own (the water scheme's fluid pass: vec2 in
+    2-D)."""
     V = vector_type(T)
+    W = vector_type(T, length)
     if iterator not in ("grid", "list"):
         raise ValueError(f"neighbour iterator {iterator!r}: 'grid' or 'list'")
     listed = iterator == "list"
+    if position is None:
+        if length != 3:
+            raise ValueError("a loop over vectors of fewer than 3 components needs a position")
+
+        @wp.func
+        def position(p: Particles, j: int) -> V:
+            return p.x[j]
+
+    point = vector_maps(T, length).widen  # x_i as the hash grid's vec3
 
     @wp.func
-    def loop(nb: Neighbours, p: Particles, params: Params, me: Me, i: int, xi: V, radius: T,
+    def loop(nb: Neighbours, p: Particles, params: Params, me: Me, i: int, xi: W, radius: T,
              acc: Acc) -> Acc:
         radius2 = radius * radius
         if wp.static(listed):
-            first = nb.start[i]
-            stop = first + nb.count[i]
+            k = nb.start[i]
+            stop = k + nb.count[i]
             if nb.start[i + 1] <= nb.capacity:
-                for k in range(first, stop):
-                    j = nb.index[k]
-                    dx = xi - p.x[j]
+                while k < stop:  # (a while loop: range's test of the step's sign, 5 % here)
+                    j = non_negative(nb.index[k])
+                    k += 1
+                    dx = xi - position(p, j)
                     r2 = wp.dot(dx, dx)
-                    if r2 < radius2:
-                        acc = pair(p, params, me, j, dx, r2, acc)
+                    if r2 >= radius2:
+                        continue
+                    acc = pair(p, params, me, j, dx, r2, acc)
                 return acc
-        for j in wp.hash_grid_query(nb.grid, xi, radius + T(nb.skin)):
+        for candidate in wp.hash_grid_query(nb.grid, point(xi), radius + T(nb.skin)):
+            j = non_negative(candidate)
             if wp.static(listed):
                 if not follows(nb, i, j):
                     continue
-            dx = xi - p.x[j]
+            dx = xi - position(p, j)
             r2 = wp.dot(dx, dx)
-            if r2 < radius2:  # no square root for the candidates outside the support
-                acc = pair(p, params, me, j, dx, r2, acc)
+            if r2 >= radius2:  # no square root for the candidates outside the support
+                continue
+            acc = pair(p, params, me, j, dx, r2, acc)
         return acc
 
     return loop
