@@ -195,30 +195,39 @@ def test_tait_energies_integrate_the_pressure_work():
 
 @pytest.mark.parametrize("precision", [Precision.FLOAT32, Precision.FLOAT64])
 def test_seventh_root_series_is_exact_to_the_precision(precision):
-    """The hydrostatic correction's (1 + x)^(1/7) - 1 against the exact value: the series (small
-    x) within 4 roundings of the result; pow beyond, within 4 roundings of 1 (it subtracts 1
-    from a number near 1: the cancellation the series avoids)."""
+    """The hydrostatic correction's (1 + x)^(1/7) - 1 and (1 - x)^(1/7) - 1 (both particles of a
+    pair) against the exact values: the series (small x, its odd and even parts shared) within
+    4 roundings of the result; pow beyond, within 4 roundings of 1 (it subtracts 1 from a number
+    near 1: the cancellation the series avoids); the series alone equal to the pair's function
+    where it applies."""
     import warp as wp
 
     from warpsph.kernels.common import scalar_type
     from warpsph.schemes.water.terms import SERIES_LIMIT, water_terms
 
     T = scalar_type(precision)
-    f = water_terms(T).seventh_root_minus_one
+    terms = water_terms(T)
+    pair, series_only = terms.seventh_root_pair, terms.seventh_root_series
+    V2 = wp.types.vector(2, T)
 
     @wp.kernel(module="unique", enable_backward=False)
-    def evaluate(x: wp.array(dtype=T), out: wp.array(dtype=T)):
+    def evaluate(x: wp.array(dtype=T), out: wp.array(dtype=V2), alone: wp.array(dtype=V2)):
         i = wp.tid()
-        out[i] = f(x[i])
+        out[i] = pair(x[i])
+        alone[i] = series_only(x[i])
 
     x = np.concatenate([-np.logspace(-9, -0.5, 300), np.logspace(-9, -0.5, 300)])
     dtype = np.float32 if precision is Precision.FLOAT32 else np.float64
     xs = wp.array(x.astype(dtype), dtype=T, device=DEVICE)
-    out = wp.zeros(len(x), dtype=T, device=DEVICE)
-    wp.launch(evaluate, len(x), inputs=[xs, out], device=DEVICE)
-    exact = np.expm1(np.log1p(x.astype(dtype).astype(np.float64)) / 7.0)
+    out = wp.zeros(len(x), dtype=V2, device=DEVICE)
+    alone = wp.zeros(len(x), dtype=V2, device=DEVICE)
+    wp.launch(evaluate, len(x), inputs=[xs, out, alone], device=DEVICE)
+    x64 = x.astype(dtype).astype(np.float64)
+    exact = np.stack([np.expm1(np.log1p(x64) / 7.0), np.expm1(np.log1p(-x64) / 7.0)], axis=1)
     eps = np.finfo(dtype).eps
     series = np.abs(x) < SERIES_LIMIT[np.dtype(dtype).itemsize]
     assert series.sum() > 400 and (~series).sum() > 20
-    np.testing.assert_allclose(out.numpy()[series], exact[series], rtol=4 * eps, atol=0)
-    np.testing.assert_allclose(out.numpy()[~series], exact[~series], rtol=0, atol=4 * eps)
+    got = out.numpy()
+    np.testing.assert_allclose(got[series], exact[series], rtol=4 * eps, atol=0)
+    np.testing.assert_allclose(got[~series], exact[~series], rtol=0, atol=4 * eps)
+    np.testing.assert_array_equal(alone.numpy()[series], got[series])

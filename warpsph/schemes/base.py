@@ -92,7 +92,10 @@ class Scheme:
                                 self.empty)
 
     def bytes_per_particle(self) -> int:
-        return fields_.bytes_per_particle(self.fields, self.model.precision, self.empty)
+        """The fields' bytes per particle, and those of any stage's own per-particle arrays
+        (a stage's ``bytes_per_particle``)."""
+        return (fields_.bytes_per_particle(self.fields, self.model.precision, self.empty)
+                + sum(getattr(stage, "bytes_per_particle", 0) for stage in self.stages))
 
     def restart_fields(self) -> tuple[str, ...]:
         return tuple(f.name for f in self.fields if f.restart and f.name not in self.empty)

@@ -20,7 +20,7 @@ import functools
 import warp as wp
 
 from ...config import SmoothingKind
-from ...kernels.common import is_ghost, module_name, vector_type
+from ...kernels.common import is_ghost, module_name, vector_maps, vector_type
 from ...kernels.lists import colour as slab_colour
 from ...kernels.lists import slab_start
 from ...kernels.loop import Neighbours, neighbour_loop
@@ -125,31 +125,90 @@ def wall_kernel(kind: SmoothingKind, dim: int, T, iterator: str):
 
 
 @functools.cache
+def fluid_structs(T, dim: int):
+    """``(FluidView, FluidParticles)``: what the fluid pass reads of a particle, side by side in
+    one struct with its vectors of ``dim`` components (one address per neighbour instead of one
+    per field, and no third component in 2-D: the main job's fluid pass 1.79 -> 1.40 ms with
+    the loop's own changes, the view's packing included), and the arrays the pass works on: the
+    view, and the rates it writes."""
+    V, W = vector_type(T), vector_type(T, dim)
+
+    @wp.struct
+    class FluidView:
+        x: W
+        v: W  # the predicted velocity
+        rho: T  # the predicted density (the walls': extrapolated)
+        m: T
+        a: T  # P / rho^2
+        c: T  # the sound speed
+        kind: wp.int32  # 0: fluid
+
+    @wp.struct
+    class FluidParticles:
+        view: wp.array(dtype=FluidView)
+        drho_dt: wp.array(dtype=T)
+        accel: wp.array(dtype=V)
+
+    return FluidView, FluidParticles
+
+
+@functools.cache
+def fluid_view_kernel(kind: SmoothingKind, dim: int, T):
+    """Kernel: each particle's :func:`fluid_structs` view, from the fields the EOS, the walls
+    and the leapfrog's prediction wrote."""
+    Particles = water_particles(T)
+    FluidView, FluidParticles = fluid_structs(T, dim)
+    narrow = vector_maps(T, dim).narrow
+
+    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
+    def fluid_view(offset: int, p: Particles, q: FluidParticles):
+        i = wp.tid() + offset
+        o = FluidView()
+        o.x = narrow(p.x[i])
+        o.v = narrow(p.v_pred[i])
+        o.rho = p.rho_pred[i]
+        o.m = p.m[i]
+        o.a = p.pressure_term[i]
+        o.c = p.sound_speed[i]
+        o.kind = p.kind[i]
+        q.view[i] = o
+
+    return fluid_view
+
+
+@functools.cache
 def fluid_pair(kind: SmoothingKind, dim: int, T, diffusion: bool, wall_viscosity: bool,
-               symmetric: bool):
-    """The fluid pass's pair function and its structs: D rho/Dt (continuity, delta-SPH) and
-    dv/dt (symmetric pressure, Monaghan viscosity) read the same predicted state, so one loop
-    serves both. The viscosity acts between fluid particles only, unless ``wall_viscosity``
-    (then the walls, at rest, add the friction of a no-slip wall with the artificial
-    viscosity's nu). ``symmetric`` (a half list): the pair also adds the fluid partner's share,
-    the same terms with i and j swapped (x_ji = -x_ij, v_ji = -v_ij, grad_j W = -grad_i W:
-    exactly the numbers the partner's own row would have summed), to the partner's D rho/Dt
-    and dv/dt."""
-    V = vector_type(T)
+               symmetric: bool, series: bool = False):
+    """The fluid pass's pair function and its structs, over the particles' views
+    (:func:`fluid_structs`, vectors of ``dim`` components): D rho/Dt (continuity, delta-SPH)
+    and dv/dt (symmetric pressure, Monaghan viscosity) read the same predicted state, so one
+    loop serves both. The viscosity acts between fluid particles only, unless
+    ``wall_viscosity`` (then the walls, at rest, add the friction of a no-slip wall with the
+    artificial viscosity's nu). ``symmetric`` (a half list): the pair also adds the fluid
+    partner's share, the same terms with i and j swapped (x_ji = -x_ij, v_ji = -v_ij, grad_j W
+    = -grad_i W: exactly the numbers the partner's own row would have summed), to the
+    partner's D rho/Dt and dv/dt. ``series``: the hydrostatic correction's argument never
+    leaves the range of its series (:meth:`WaterPhysics.hydrostatic_series`), which then
+    serves alone: no branch and no pow in the pair."""
+    W = vector_type(T, dim)
     sm = smoothing(kind, dim, T)
     dshape = sm.df
     zero = T(0.0)
-    Particles, Params = water_particles(T), water_struct(T)
+    Params = water_struct(T)
+    FluidView, FluidParticles = fluid_structs(T, dim)
     water = water_terms(T)
+    widen = vector_maps(T, dim).widen
+    seventh_roots = water.seventh_root_series if series else water.seventh_root_pair
 
     @wp.struct
     class FluidSelf:
-        v: V
+        v: W
         rho: T
         m: T
         volume: T  # m_i / rho_i
         c: T
         a: T  # P_i / rho_i^2
+        gravity: W
         inv_h: T
         dw_norm: T  # dW/dr = dw_norm f'(r / h)
         k_delta: T  # delta h c0, the diffusion's factor
@@ -160,44 +219,44 @@ def fluid_pair(kind: SmoothingKind, dim: int, T, diffusion: bool, wall_viscosity
     class FluidSums:
         rate: T
         diffusion: T
-        accel: V
+        accel: W
 
     @wp.func
-    def pair(p: Particles, params: Params, me: FluidSelf, j: int, dx: V, r2: T,
+    def pair(q: FluidParticles, params: Params, me: FluidSelf, j: int, dx: W, r2: T,
              acc: FluidSums) -> FluidSums:
         if r2 > zero:
+            o = q.view[j]
             r = wp.sqrt(r2)
             inv_r = T(1.0) / r
-            rho_j = p.rho_pred[j]
-            m_j = p.m[j]
-            fluid_j = p.kind[j] == 0
+            fluid_j = o.kind == 0
             dw = me.dw_norm * dshape(r * me.inv_h)
-            grad = dx * (dw * inv_r)
-            v_ij = me.v - p.v_pred[j]
-            acc.rate += water.continuity(m_j, v_ij, grad)
+            dw_r = dw * inv_r  # grad_i W_ij = dw_r x_ij
+            v_ij = me.v - o.v
+            vr = wp.dot(v_ij, dx)
+            acc.rate += water.continuity(o.m, vr, dw_r)
             factor = zero
-            z_ji = zero
+            root_ij = zero  # the partner's hydrostatic correction (a half list's)
             if wp.static(diffusion):
                 if fluid_j:
-                    factor = water.diffusion_factor(dx, r2, grad, params.soft2)
-                    z_ji = wp.dot(params.gravity, -dx) * params.rho0_over_b
-                    acc.diffusion += water.delta_sph(me.rho, rho_j, m_j / rho_j, factor, z_ji,
-                                                     params.rho0)
-            visc = water.viscosity(wp.dot(v_ij, dx), r2, me.c + p.sound_speed[j], me.rho + rho_j,
-                                   me.alpha_h, me.eps_h2)
+                    factor = water.diffusion_factor(r2, dw_r, params.soft2)
+                    roots = seventh_roots(wp.dot(me.gravity, -dx) * params.rho0_over_b)
+                    root_ij = roots[1]
+                    acc.diffusion += water.delta_sph(me.rho, o.rho, o.m / o.rho, factor,
+                                                     roots[0], params.rho0)
+            visc = water.viscosity(vr, r2, me.c + o.c, me.rho + o.rho, me.alpha_h, me.eps_h2)
             if wp.static(not wall_viscosity):
                 if not fluid_j:
                     visc = zero
-            s = water.symmetric_pressure(me.a, p.pressure_term[j], dw) + visc * dw
-            acc.accel = acc.accel - dx * (m_j * s * inv_r)
+            s = water.symmetric_pressure(me.a, o.a, dw) + visc * dw
+            acc.accel = acc.accel - dx * (o.m * s * inv_r)
             if fluid_j:
                 if wp.static(symmetric):
-                    rate_j = water.continuity(me.m, -v_ij, -grad)
+                    rate_j = water.continuity(me.m, vr, dw_r)  # v_ji . grad_j W = v_ij . grad_i W
                     if wp.static(diffusion):
-                        rate_j += me.k_delta * water.delta_sph(rho_j, me.rho, me.volume, factor,
-                                                               -z_ji, params.rho0)
-                    p.drho_dt[j] += rate_j
-                    p.accel[j] += dx * (me.m * s * inv_r)
+                        rate_j += me.k_delta * water.delta_sph(o.rho, me.rho, me.volume, factor,
+                                                               root_ij, params.rho0)
+                    q.drho_dt[j] += rate_j
+                    q.accel[j] += widen(dx * (me.m * s * inv_r))
             elif r < params.r0:
                 acc.accel = acc.accel + dx * (water.wall_repulsion(r, params.r0, params.k_wall)
                                               * inv_r)
@@ -208,29 +267,42 @@ def fluid_pair(kind: SmoothingKind, dim: int, T, diffusion: bool, wall_viscosity
 
 @functools.cache
 def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: str,
-                 wall_viscosity: bool = False):
-    """The fluid's one neighbour pass. Over the grid: a gather kernel over the fluid, each
-    particle summing all its neighbours. Over a (half) Verlet list: ``(start, slabs)``, the
-    kernel that sets D rho/Dt = 0 and dv/dt = g, then the one that visits the slabs of one
-    colour (:mod:`warpsph.kernels.lists`), launched for each colour in turn over all rows: each
-    pair once, its partner's share added to the partner."""
+                 wall_viscosity: bool = False, series: bool = False):
+    """The fluid's one neighbour pass, over the views of :func:`fluid_view_kernel`. Over the
+    grid: a gather kernel over the fluid, each particle summing all its neighbours. Over a
+    (half) Verlet list: ``(start, slabs)``, the kernel that sets D rho/Dt = 0 and dv/dt = g,
+    then the one that visits the slabs of one colour (:mod:`warpsph.kernels.lists`), launched
+    for each colour in turn over all rows: each pair once, its partner's share added to the
+    partner."""
     symmetric = iterator == "list"
     sm = smoothing(kind, dim, T)
     norm = sm.norm
     support = T(sm.support)
     Particles, Params = water_particles(T), water_struct(T)
-    pair, FluidSelf, FluidSums = fluid_pair(kind, dim, T, diffusion, wall_viscosity, symmetric)
-    loop = neighbour_loop(pair, Particles, Params, FluidSelf, FluidSums, T, iterator)
+    FluidView, FluidParticles = fluid_structs(T, dim)
+    maps = vector_maps(T, dim)
+    W = maps.vector
+    pair, FluidSelf, FluidSums = fluid_pair(kind, dim, T, diffusion, wall_viscosity, symmetric,
+                                            series)
 
     @wp.func
-    def load(p: Particles, params: Params, i: int) -> FluidSelf:
+    def position(q: FluidParticles, j: int) -> W:
+        return q.view[j].x
+
+    loop = neighbour_loop(pair, FluidParticles, Params, FluidSelf, FluidSums, T, iterator,
+                          position, dim)
+
+    @wp.func
+    def load(q: FluidParticles, params: Params, i: int) -> FluidSelf:
+        o = q.view[i]
         me = FluidSelf()
-        me.v = p.v_pred[i]
-        me.rho = p.rho_pred[i]
-        me.m = p.m[i]
-        me.volume = me.m / me.rho
-        me.c = p.sound_speed[i]
-        me.a = p.pressure_term[i]
+        me.v = o.v
+        me.rho = o.rho
+        me.m = o.m
+        me.volume = o.m / o.rho
+        me.c = o.c
+        me.a = o.a
+        me.gravity = maps.narrow(params.gravity)
         me.inv_h = T(1.0) / params.h
         me.dw_norm = norm(me.inv_h) * me.inv_h
         me.k_delta = params.delta * params.h * params.c0
@@ -240,17 +312,17 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
 
     if not symmetric:
         @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
-        def fluid(offset: int, nb: Neighbours, p: Particles, params: Params):
+        def fluid(offset: int, nb: Neighbours, p: Particles, params: Params, q: FluidParticles):
             i = wp.tid() + offset
             if is_ghost(p.owned, i):
                 return
-            me = load(p, params, i)
-            sums = loop(nb, p, params, me, i, p.x[i], support * params.h, FluidSums())
+            me = load(q, params, i)
+            sums = loop(nb, q, params, me, i, q.view[i].x, support * params.h, FluidSums())
             rate = sums.rate
             if wp.static(diffusion):
                 rate += me.k_delta * sums.diffusion
-            p.drho_dt[i] = rate
-            p.accel[i] = sums.accel + params.gravity
+            q.drho_dt[i] = rate
+            q.accel[i] = maps.widen(sums.accel) + params.gravity
 
         return fluid
 
@@ -261,7 +333,8 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
         p.accel[i] = params.gravity
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
-    def fluid_slabs(offset: int, colour: int, nb: Neighbours, p: Particles, params: Params):
+    def fluid_slabs(offset: int, colour: int, nb: Neighbours, params: Params,
+                    q: FluidParticles):
         """The slabs of this colour that begin in this launch's positions of ``nb.rows``, each
         whole."""
         t = wp.tid() + offset
@@ -270,13 +343,13 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
             return
         while t < nb.n_moving and nb.slab[nb.rows[t]] == s:
             i = nb.rows[t]
-            me = load(p, params, i)
-            sums = loop(nb, p, params, me, i, p.x[i], support * params.h, FluidSums())
+            me = load(q, params, i)
+            sums = loop(nb, q, params, me, i, q.view[i].x, support * params.h, FluidSums())
             rate = sums.rate
             if wp.static(diffusion):
                 rate += me.k_delta * sums.diffusion
-            p.drho_dt[i] += rate
-            p.accel[i] += sums.accel
+            q.drho_dt[i] += rate
+            q.accel[i] += maps.widen(sums.accel)
             t += 1
 
     return fluid_start, fluid_slabs

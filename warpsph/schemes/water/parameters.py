@@ -11,6 +11,8 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ...config import NeighbourMode, SmoothingKind, param
 from ...kernels.smoothing import SUPPORT
 
@@ -85,6 +87,14 @@ class WaterPhysics(WaterNumerics):
     def h(self) -> float:
         """The fixed smoothing length, eta dx."""
         return self.eta * self.dx
+
+    def hydrostatic_series(self, dtype) -> bool:
+        """Whether the delta-SPH hydrostatic correction's argument rho0 g . x_ji / B stays within
+        the range of its series in precision ``dtype`` for every pair (|x_ji| < support h)."""
+        from .terms import SERIES_LIMIT
+
+        bound = self.rho0 * self.g * SUPPORT[self.smoothing] * self.h / self.tait_b
+        return bound < SERIES_LIMIT[np.dtype(dtype).itemsize]
 
     def hydrostatic_density(self, depth):
         """Density of water at rest ``depth`` below a free surface (inverse Tait)."""

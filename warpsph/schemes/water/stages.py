@@ -7,7 +7,8 @@ import warp as wp
 from ...launch import STREAMING_CHUNK
 from ...particles import Model
 from ..stages import FindNeighbours
-from .kernels import fluid_kernel, tait_kernel, wall_kernel, water_struct
+from .kernels import (fluid_kernel, fluid_structs, fluid_view_kernel, tait_kernel, wall_kernel,
+                      water_struct)
 from .parameters import WaterPhysics
 
 
@@ -92,10 +93,30 @@ class FluidPass(_NeighbourStage):
             scatter = not wp.get_device(model.device).is_cuda
         self.symmetric = scatter and neighbours.search.mode == "list"
         kernel = fluid_kernel(physics.smoothing, model.dim, model.scalar, physics.delta > 0,
-                              "list" if self.symmetric else "grid", physics.wall_viscosity)
+                              "list" if self.symmetric else "grid", physics.wall_viscosity,
+                              physics.hydrostatic_series(model.numpy_dtype))
         super().__init__(model, physics, neighbours, kernel)
-        if self.symmetric:
-            self.kernels = kernel  # (start, slabs)
+        self.view_kernel = fluid_view_kernel(physics.smoothing, model.dim, model.scalar)
+        self.kernels = (*(kernel if self.symmetric else (kernel,)), self.view_kernel)
+        self.View, self.Particles = fluid_structs(model.scalar, model.dim)
+        self._arrays = None  # (the particles' struct, the pass's FluidParticles)
+
+    @property
+    def bytes_per_particle(self) -> int:
+        """The particles' views (:func:`fluid_structs`)."""
+        return wp.types.type_size_in_bytes(self.View)
+
+    def arrays(self, p):
+        """The pass's FluidParticles over the particles ``p``: made once for them (one struct
+        object, so the recorded launches replay), again when the particles are new (a
+        redistribution over ranks)."""
+        if self._arrays is None or self._arrays[0] is not p or \
+                self._arrays[1].view.shape[0] != self.model.n:
+            q = self.Particles()
+            q.view = wp.empty(self.model.n, dtype=self.View, device=self.model.device)
+            q.drho_dt, q.accel = p.drho_dt, p.accel
+            self._arrays = (p, q)
+        return self._arrays[1]
 
     def describe(self) -> str:
         ph = self.physics
@@ -112,10 +133,12 @@ class FluidPass(_NeighbourStage):
 
     def __call__(self, p) -> None:
         launch, n = self.model.launch, self.model.n_moving
+        q = self.arrays(p)
+        launch(self.view_kernel, self.model.n, [p, q], min_chunk=STREAMING_CHUNK)
         if not self.symmetric:
-            launch(self.kernel, n, [self.search.struct, p, self.params])
+            launch(self.kernel, n, [self.search.struct, p, self.params, q])
             return
         start, slabs = self.kernel
         launch(start, n, [p, self.params], min_chunk=STREAMING_CHUNK)
         for colour, site in ((0, "even slabs"), (1, "odd slabs")):
-            launch(slabs, n, [colour, self.search.struct, p, self.params], site=site)
+            launch(slabs, n, [colour, self.search.struct, self.params, q], site=site)

@@ -16,7 +16,7 @@ SERIES_LIMIT = {4: 3e-2, 8: 1e-3}
 
 @functools.cache
 def water_terms(T) -> SimpleNamespace:
-    V = vector_type(T)
+    V2 = vector_type(T, 2)
     limit = T(SERIES_LIMIT[wp.types.type_size_in_bytes(T)])
     # the constants made here, in Python's float64: written inside a wp.func, 1.0 / 7.0 would
     # be a float32 division (a float64 run would get 1/7 to 7 digits)
@@ -24,34 +24,47 @@ def water_terms(T) -> SimpleNamespace:
     seventh = T(1.0 / 7.0)
 
     @wp.func
-    def seventh_root_minus_one(x: T) -> T:
-        """(1 + x)^(1/7) - 1: the binomial series to x^5 for small |x| (the hydrostatic
-        correction's argument rho0 g dz / B is below 1e-3 in a dam break; a pow per pair cost a
-        third of the fluid pass), pow beyond."""
+    def seventh_root_series(x: T) -> V2:
+        """(1 + x)^(1/7) - 1 and (1 - x)^(1/7) - 1, the hydrostatic corrections of both particles
+        of a pair (x_ij = -x_ji), by the binomial series to x^5 alone, for |x| below the series'
+        limit (the argument rho0 g dz / B is below 1e-3 in a dam break; a pow per pair cost a
+        third of the fluid pass): its odd and even parts once, f(x) = odd + even,
+        f(-x) = even - odd."""
+        x2 = x * x
+        odd = x * (c1 + x2 * (c3 + x2 * c5))
+        even = x2 * (c2 + x2 * c4)
+        return V2(odd + even, even - odd)
+
+    @wp.func
+    def seventh_root_pair(x: T) -> V2:
+        """(1 + x)^(1/7) - 1 and (1 - x)^(1/7) - 1: :func:`seventh_root_series` for small |x|,
+        pow beyond."""
         if wp.abs(x) < limit:
-            return x * (c1 + x * (c2 + x * (c3 + x * (c4 + x * c5))))
-        return wp.pow(T(1.0) + x, seventh) - T(1.0)
+            return seventh_root_series(x)
+        return V2(wp.pow(T(1.0) + x, seventh) - T(1.0), wp.pow(T(1.0) - x, seventh) - T(1.0))
 
     @wp.func
-    def continuity(m_j: T, v_ij: V, grad_w: V) -> T:
-        """One pair's D rho_i / Dt = sum_j m_j v_ij . grad_i W_ij (Monaghan 1992, eq. 3.4)."""
-        return m_j * wp.dot(v_ij, grad_w)
+    def continuity(m_j: T, vr: T, dw_r: T) -> T:
+        """One pair's D rho_i / Dt = sum_j m_j v_ij . grad_i W_ij (Monaghan 1992, eq. 3.4), with
+        grad_i W_ij = dw_r x_ij (``dw_r`` = dW/dr / r) and ``vr`` = v_ij . x_ij."""
+        return m_j * vr * dw_r
 
     @wp.func
-    def diffusion_factor(dx: V, r2: T, grad_w: V, soft2: T) -> T:
-        """2 x_ji . grad_i W_ij / (r^2 + 0.01 h^2) of the density diffusion below, the same for
-        both particles of a pair (``soft2`` = 0.01 h^2)."""
-        return T(2.0) * wp.dot(-dx, grad_w) / (r2 + soft2)
+    def diffusion_factor(r2: T, dw_r: T, soft2: T) -> T:
+        """2 x_ji . grad_i W_ij / (r^2 + 0.01 h^2) = -2 r^2 dw_r / (r^2 + 0.01 h^2) of the
+        density diffusion below, the same for both particles of a pair (``soft2`` = 0.01 h^2)."""
+        return T(-2.0) * r2 * dw_r / (r2 + soft2)
 
     @wp.func
-    def delta_sph(rho_i: T, rho_j: T, volume_j: T, factor: T, z_ji: T, rho0: T) -> T:
+    def delta_sph(rho_i: T, rho_j: T, volume_j: T, factor: T, root_ji: T, rho0: T) -> T:
         """One pair's density diffusion (Molteni & Colagrossi 2009, eq. 8) with the hydrostatic
         correction of Fourtakas et al. (2019), eq. 9:
             2 (rho_j - rho_i - rho^H_ji) x_ji . grad_i W_ij / (r^2 + 0.01 h^2) m_j / rho_j,
             rho^H_ji = rho0 ((1 + rho0 g . x_ji / B)^(1/7) - 1),
-        from ``factor`` (:func:`diffusion_factor`), ``volume_j`` = m_j / rho_j and ``z_ji`` =
-        rho0 g . x_ji / B; the sum is multiplied by delta h c0."""
-        return (rho_j - rho_i - rho0 * seventh_root_minus_one(z_ji)) * factor * volume_j
+        from ``factor`` (:func:`diffusion_factor`), ``volume_j`` = m_j / rho_j and ``root_ji`` =
+        (1 + rho0 g . x_ji / B)^(1/7) - 1 (:func:`seventh_root_pair`); the sum is multiplied by
+        delta h c0."""
+        return (rho_j - rho_i - rho0 * root_ji) * factor * volume_j
 
     @wp.func
     def viscosity(vr: T, r2: T, c_sum: T, rho_sum: T, alpha_h: T, eps_h2: T) -> T:
@@ -84,7 +97,8 @@ def water_terms(T) -> SimpleNamespace:
         q = T(1.0) - r / r0
         return k * q * q
 
-    return SimpleNamespace(seventh_root_minus_one=seventh_root_minus_one,
+    return SimpleNamespace(seventh_root_pair=seventh_root_pair,
+                           seventh_root_series=seventh_root_series,
                            wall_repulsion=wall_repulsion,
                            continuity=continuity, delta_sph=delta_sph,
                            diffusion_factor=diffusion_factor, viscosity=viscosity,
