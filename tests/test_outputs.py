@@ -60,6 +60,35 @@ def test_frames_readable_by_pyvista(small_run):
     assert mesh.n_cells == mesh.n_points
 
 
+@pytest.mark.parametrize("n", [7, 0])
+def test_a_frame_keeps_every_value(tmp_path, n):
+    """warpsph writes VTK's XML itself (raw appended arrays): pyvista reads back the points, each
+    field's values and type, and one vertex cell per point; an empty frame too; a field of the
+    wrong length is refused before anything is written."""
+    import pyvista as pv
+
+    from warpsph.io.vtk import write_vtu
+
+    rng = np.random.default_rng(1)
+    points = rng.normal(size=(n, 3)).astype(np.float32)
+    fields = {"density": rng.normal(size=n).astype(np.float32), "pressure": rng.normal(size=n),
+              "velocity": rng.normal(size=(n, 3)).astype(np.float32),
+              "id": np.arange(n, dtype=np.int64) + 2**40, "kind": np.arange(n, dtype=np.int32)}
+    write_vtu(tmp_path / "f.vtu", points, fields)
+    mesh = pv.read(tmp_path / "f.vtu")
+    assert mesh.n_points == n and mesh.n_cells == n
+    np.testing.assert_array_equal(mesh.points, points.astype(np.float64).reshape(n, 3))
+    for name, values in fields.items():
+        assert mesh.point_data[name].dtype == values.dtype
+        np.testing.assert_array_equal(mesh.point_data[name], values)
+    if n:
+        assert set(mesh.celltypes) == {pv.CellType.VERTEX}
+        np.testing.assert_array_equal(mesh.cell_connectivity, np.arange(n))
+    with pytest.raises(ValueError, match="3 values for"):
+        write_vtu(tmp_path / "g.vtu", points, {"density": np.zeros(3)})
+    assert not (tmp_path / "g.vtu").exists()
+
+
 GADGET_HEADER = {  # attribute -> (shape, dtype kind) of GADGET-2's HDF5 header
     "NumPart_ThisFile": ((6,), "u"), "NumPart_Total": ((6,), "u"),
     "NumPart_Total_HighWord": ((6,), "u"), "MassTable": ((6,), "f"), "Time": ((), "f"),

@@ -78,12 +78,16 @@ def test_tait_and_adami_walls_match_numpy(dim):
     np.testing.assert_allclose(state.sound_speed.numpy()[walls], cw[walls], rtol=1e-8)
 
 
-@pytest.mark.parametrize("delta", [0.0, 0.1])
-def test_continuity_with_delta_sph_matches_numpy(delta):
-    model, scheme, state, ic = water_state(2, seed=4, delta=delta)
+@pytest.mark.parametrize("delta,c0", [(0.0, C0), (0.1, C0), (0.1, 10 * C0)])
+def test_continuity_with_delta_sph_matches_numpy(delta, c0):
+    """At c0 = 20 the hydrostatic correction's argument may leave its series' range (the pass
+    takes pow where it does), at c0 = 200 it cannot (the series alone, as in the main job)."""
+    model, scheme, state, ic = water_state(2, seed=4, delta=delta, c0=c0)
     ph = scheme.physics
+    bound = RHO0 * G * 2.0 * ph.h / ph.tait_b  # |rho0 g . x_ji / B| below it: r < 2 h
+    assert ph.hydrostatic_series(np.float64) == (bound < 1e-3) == (c0 > C0)
     scheme.stage("fluid")(state)
-    expected = reference.continuity(ic.x, ic.v, ic.m, ic.h, ic.rho, ic.kind, C0, RHO0,
+    expected = reference.continuity(ic.x, ic.v, ic.m, ic.h, ic.rho, ic.kind, c0, RHO0,
                                     np.array(ph.gravity), delta, 2)
     got = state.drho_dt.numpy()[:model.n_fluid]
     # rho^H goes through wp.pow (about 1e-9 relative against NumPy in float64)
@@ -225,7 +229,7 @@ def test_seventh_root_series_is_exact_to_the_precision(precision):
     x64 = x.astype(dtype).astype(np.float64)
     exact = np.stack([np.expm1(np.log1p(x64) / 7.0), np.expm1(np.log1p(-x64) / 7.0)], axis=1)
     eps = np.finfo(dtype).eps
-    series = np.abs(x) < SERIES_LIMIT[np.dtype(dtype).itemsize]
+    series = np.abs(x.astype(dtype)) < dtype(SERIES_LIMIT[np.dtype(dtype).itemsize])
     assert series.sum() > 400 and (~series).sum() > 20
     got = out.numpy()
     np.testing.assert_allclose(got[series], exact[series], rtol=4 * eps, atol=0)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -26,6 +27,12 @@ def _little_endian(values) -> np.ndarray:
     return np.ascontiguousarray(values, dtype=values.dtype.newbyteorder("<"))
 
 
+def _columns(values) -> np.ndarray:
+    """Per-point values as one column, or one row of components per point."""
+    values = np.asarray(values)
+    return values if values.ndim <= 2 else values.reshape(len(values), math.prod(values.shape[1:]))
+
+
 def _data_array(name: str | None, values: np.ndarray, offset: int) -> str:
     named = f" Name={quoteattr(name)}" if name is not None else ""
     components = 1 if values.ndim == 1 else values.shape[1]
@@ -39,7 +46,10 @@ def write_vtu(path: Path, points: np.ndarray, fields: dict[str, np.ndarray]) -> 
     UInt64 byte count): what ParaView, VTK and pyvista read, written with NumPy alone (a frame
     through pyvista cost 25 ms of the main job's 6518 particles, and pyvista's import 0.3 s)."""
     n = len(points)
-    sections = {"PointData": [(name, _little_endian(v)) for name, v in fields.items()],
+    for name, values in fields.items():
+        if len(values) != n:
+            raise ValueError(f"field {name!r} has {len(values)} values for {n} points")
+    sections = {"PointData": [(name, _little_endian(_columns(v))) for name, v in fields.items()],
                 "Points": [(None, _little_endian(np.asarray(points, dtype=np.float64)))],
                 "Cells": [("connectivity", np.arange(n, dtype="<i8")),
                           ("offsets", np.arange(1, n + 1, dtype="<i8")),

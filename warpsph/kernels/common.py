@@ -26,6 +26,8 @@ def vector_maps(scalar, length: int) -> SimpleNamespace:
     first ``length`` components) and ``widen(y)`` (back to a vec3, zeros after): for a pass
     that works in the problem's dimension while the particles keep vec3 fields (warp's hash
     grid, the outputs)."""
+    if length not in (1, 2, 3):
+        raise ValueError(f"vectors of 1, 2 or 3 components, not {length}")
     V, W = vector_type(scalar), vector_type(scalar, length)
     zero = scalar(0.0)
 

@@ -128,8 +128,8 @@ def wall_kernel(kind: SmoothingKind, dim: int, T, iterator: str):
 def fluid_structs(T, dim: int):
     """``(FluidView, FluidParticles)``: what the fluid pass reads of a particle, side by side in
     one struct with its vectors of ``dim`` components (one address per neighbour instead of one
-    per field, and no third component in 2-D: the main job's fluid pass 1.79 -> 1.40 ms with
-    the loop's own changes, the view's packing included), and the arrays the pass works on: the
+    per field, and no third component in 2-D; the main job's fluid pass 2.01 -> 1.48 ms with
+    the neighbour loop's changes, benchmarks/RESULTS.md), and the arrays the pass works on: the
     view, and the rates it writes."""
     V, W = vector_type(T), vector_type(T, dim)
 
@@ -195,7 +195,7 @@ def fluid_pair(kind: SmoothingKind, dim: int, T, diffusion: bool, wall_viscosity
     dshape = sm.df
     zero = T(0.0)
     Params = water_struct(T)
-    FluidView, FluidParticles = fluid_structs(T, dim)
+    _, FluidParticles = fluid_structs(T, dim)
     water = water_terms(T)
     widen = vector_maps(T, dim).widen
     seventh_roots = water.seventh_root_series if series else water.seventh_root_pair
@@ -279,7 +279,7 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
     norm = sm.norm
     support = T(sm.support)
     Particles, Params = water_particles(T), water_struct(T)
-    FluidView, FluidParticles = fluid_structs(T, dim)
+    _, FluidParticles = fluid_structs(T, dim)
     maps = vector_maps(T, dim)
     W = maps.vector
     pair, FluidSelf, FluidSums = fluid_pair(kind, dim, T, diffusion, wall_viscosity, symmetric,

@@ -98,23 +98,23 @@ class FluidPass(_NeighbourStage):
         super().__init__(model, physics, neighbours, kernel)
         self.view_kernel = fluid_view_kernel(physics.smoothing, model.dim, model.scalar)
         self.kernels = (*(kernel if self.symmetric else (kernel,)), self.view_kernel)
-        self.View, self.Particles = fluid_structs(model.scalar, model.dim)
+        View, self.Particles = fluid_structs(model.scalar, model.dim)
+        #: each particle's view, allocated here, not in the first call (on CUDA a restart's
+        #: first step may be a graph's capture)
+        self.view = wp.empty(model.n, dtype=View, device=model.device)
         self._arrays = None  # (the particles' struct, the pass's FluidParticles)
 
     @property
     def bytes_per_particle(self) -> int:
         """The particles' views (:func:`fluid_structs`)."""
-        return wp.types.type_size_in_bytes(self.View)
+        return wp.types.type_size_in_bytes(self.view.dtype)
 
     def arrays(self, p):
-        """The pass's FluidParticles over the particles ``p``: made once for them (one struct
-        object, so the recorded launches replay), again when the particles are new (a
-        redistribution over ranks)."""
-        if self._arrays is None or self._arrays[0] is not p or \
-                self._arrays[1].view.shape[0] != self.model.n:
+        """The pass's FluidParticles over the particles ``p``: one struct object for them, so
+        that the recorded launches replay."""
+        if self._arrays is None or self._arrays[0] is not p:
             q = self.Particles()
-            q.view = wp.empty(self.model.n, dtype=self.View, device=self.model.device)
-            q.drho_dt, q.accel = p.drho_dt, p.accel
+            q.view, q.drho_dt, q.accel = self.view, p.drho_dt, p.accel
             self._arrays = (p, q)
         return self._arrays[1]
 
