@@ -310,18 +310,24 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
         me.eps_h2 = params.epsilon * params.h * params.h
         return me
 
+    @wp.func
+    def row(nb: Neighbours, q: FluidParticles, params: Params, i: int) -> FluidSums:
+        """Particle i's sums over its neighbours (a half list's row: the partners' shares
+        scattered to them), the density diffusion folded into the rate."""
+        me = load(q, params, i)
+        sums = loop(nb, q, params, me, i, q.view[i].x, support * params.h, FluidSums())
+        if wp.static(diffusion):
+            sums.rate += me.k_delta * sums.diffusion
+        return sums
+
     if not symmetric:
         @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
         def fluid(offset: int, nb: Neighbours, p: Particles, params: Params, q: FluidParticles):
             i = wp.tid() + offset
             if is_ghost(p.owned, i):
                 return
-            me = load(q, params, i)
-            sums = loop(nb, q, params, me, i, q.view[i].x, support * params.h, FluidSums())
-            rate = sums.rate
-            if wp.static(diffusion):
-                rate += me.k_delta * sums.diffusion
-            q.drho_dt[i] = rate
+            sums = row(nb, q, params, i)
+            q.drho_dt[i] = sums.rate
             q.accel[i] = maps.widen(sums.accel) + params.gravity
 
         return fluid
@@ -343,12 +349,8 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
             return
         while t < nb.n_moving and nb.slab[nb.rows[t]] == s:
             i = nb.rows[t]
-            me = load(q, params, i)
-            sums = loop(nb, q, params, me, i, q.view[i].x, support * params.h, FluidSums())
-            rate = sums.rate
-            if wp.static(diffusion):
-                rate += me.k_delta * sums.diffusion
-            q.drho_dt[i] += rate
+            sums = row(nb, q, params, i)
+            q.drho_dt[i] += sums.rate
             q.accel[i] += maps.widen(sums.accel)
             t += 1
 
