@@ -52,6 +52,29 @@ def test_two_threads_are_bit_identical_to_one(tmp_path, scene_name, sets, precis
                 assert np.array_equal(values, two[group][name]), (group, name)
 
 
+def test_a_run_builds_each_module_for_its_launches_block_size_only(tmp_path):
+    """``Simulation.compile`` loads every module for the block size the run's launches use (1
+    on the CPU, Warp's default there; the module's default on CUDA): a load for the module's
+    default of 256 on the CPU built every module a second time, for nothing."""
+    import warp as wp
+
+    from warpsph.io.outdir import prepare_output_dir
+    from warpsph.runner import Simulation
+
+    scene = load_scene("dam-break")
+    params = apply_overrides(scene.defaults(), ["dx=0.1", "t_end=0.01"])
+    options = RunOptions(device=DEVICE, quiet=True, outputs=1)
+    sim = Simulation(scene, params, scene.build(params), options,
+                     prepare_output_dir(tmp_path / "run", overwrite=False))
+    assert sim.run().ok
+    device = wp.get_device(DEVICE)
+    kernels = sim.scheme.kernels + sim.report.kernels + sim.order.kernels
+    for module in {k.module.name: k.module for k in kernels}.values():
+        # Warp keys a module's builds by (device context, block size)
+        sizes = {size for context, size in module.execs if context == device.context}
+        assert sizes == {1 if device.is_cpu else module.options["block_dim"]}, module.name
+
+
 @pytest.mark.skipif(DEVICE != "cpu", reason="launches split over CPU threads only")
 def test_one_dimensional_pair_loops_are_not_split_at_a_few_thousand_particles():
     """A 1-D particle has ~5 neighbours: handing 3000 of them to a second thread cost more than
