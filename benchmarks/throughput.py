@@ -1,5 +1,6 @@
 """Throughput of the neighbour kernels against the plain C loops of ``shared/bench/sph_ref.c``
-on the same problem; 1 and 2 threads; the whole step of a run; small-N overhead; memory order.
+on the same problem, over the hash grid and over the full Verlet list; 1 and 2 threads; the
+whole step of a run; small-N overhead; memory order.
 
 The problem is the C yardstick's: 3-D jittered lattice (jitter 0.2 sqrt(3) dx), cubic spline,
 h = 1.15 dx (about 50 neighbours), Monaghan viscosity. Our density kernel adapts h (eta = 1.15,
@@ -24,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import warp as wp
 
-from warpsph.config import Precision, RunOptions, SmoothingKind
+from warpsph.config import NeighbourMode, Precision, RunOptions, SmoothingKind
 from warpsph.launch import available_cores
 from warpsph.ordering import cell_order
 from warpsph.particles import InitialConditions, Model
@@ -74,8 +75,13 @@ def best_of(fn, repeat: int) -> float:
     return min(times)
 
 
-def bench_setup(n1: int, shuffle: bool = False) -> SceneSetup:
-    """The C yardstick's particles (optionally in random memory order: a mixed flow)."""
+MODES = (NeighbourMode.GRID, NeighbourMode.LIST)
+
+
+def bench_setup(n1: int, shuffle: bool = False,
+                mode: NeighbourMode = NeighbourMode.LIST) -> SceneSetup:
+    """The C yardstick's particles (optionally in random memory order: a mixed flow), their
+    neighbours over the grid or a list (the 3-D default)."""
     x = jittered_lattice(n1)
     n = len(x)
     dx = 1.0 / n1
@@ -87,21 +93,33 @@ def bench_setup(n1: int, shuffle: bool = False) -> SceneSetup:
     ic = InitialConditions(x=x, v=v, u=np.ones(n), m=np.full(n, 1.0 / n), h=np.full(n, 1.15 * dx))
     physics = GasPhysics(dim=3, gamma=1.4, smoothing=SmoothingKind.CUBIC_SPLINE, eta=1.15,
                          alpha=1.0, beta=2.0, balsara=False, reconstruct=False, conduction=0.0,
-                         cfl=0.3, force_factor=0.25, h_tolerance=1e-2, h_max_iterations=30)
+                         cfl=0.3, force_factor=0.25, h_tolerance=1e-2, h_max_iterations=30,
+                         neighbours=mode)
     return SceneSetup(ic, physics, t_end=1.0)
 
 
 def measure(setup: SceneSetup, precision: Precision, repeat: int, threads: int = 1) -> dict:
-    """Best-of-``repeat`` times of the grid build, the density and force stages and a bare
-    DKD step (no guard, diagnostics or output), on ``threads`` threads."""
+    """Best-of-``repeat`` times of the neighbours' build (the grid's, or the list's), the
+    density and force stages and a bare DKD step (no guard, diagnostics or output; a list
+    built once serves it, as the lattice barely moves), on ``threads`` threads."""
     n = len(setup.initial.m)
     model = Model(3, n, precision, "cpu", threads=threads)
     scheme = build_scheme(setup.physics, model)
     state = scheme.allocate(setup.initial)
     grid, density, eos, forces = scheme.stages
-    for stage in scheme.stages:  # compile and converge h once
-        stage(state)
-    build_s = best_of(lambda: grid(state), repeat)
+    search = grid.search
+    for _ in range(2):  # compile, converge h, and build the list over the converged h
+        for stage in scheme.stages:
+            stage(state)
+        if search.mode == "list":
+            search.reserve(int(search.struct.start.numpy()[-1]))
+            search.invalidate()
+
+    def build():
+        search.invalidate()
+        grid(state)
+
+    build_s = best_of(build, repeat)
     density_s = best_of(lambda: density(state), repeat)
     passes = float(state.h_iterations.numpy().mean())
     eos(state)
@@ -112,19 +130,22 @@ def measure(setup: SceneSetup, precision: Precision, repeat: int, threads: int =
     step_s = best_of(lambda: scheme.step(state), repeat)
     nbytes = scheme.bytes_per_particle() * n
     nbytes += sum(b.capacity for b in density.reach_buffers)
-    nbytes += grid.search.grid.nbytes(n)
-    return {"n": n, "threads": threads, "build_ms": 1e3 * build_s, "density_ms": 1e3 * density_s,
+    nbytes += search.nbytes() if search.mode == "list" else search.grid.nbytes(n)
+    entries = float(search.struct.count.numpy().sum()) / n if search.mode == "list" else 0.0
+    return {"n": n, "threads": threads, "mode": search.mode, "entries": entries,
+            "build_ms": 1e3 * build_s, "density_ms": 1e3 * density_s,
             "passes": passes, "density_rate": counts[0] * passes / density_s / 1e6,
             "force_ms": 1e3 * force_s, "force_rate": counts[1] / force_s / 1e6,
             "neighbours": counts[0] / n, "step_ms": 1e3 * step_s,
             "step_us_per_particle": 1e6 * step_s / n, "bytes_per_particle": nbytes / n}
 
 
-def measure_run(n1: int, precision: Precision, threads: int, steps: int) -> dict:
+def measure_run(n1: int, precision: Precision, threads: int, steps: int,
+                mode: NeighbourMode) -> dict:
     """Seconds per step of a real run (Simulation.run: guard, diagnostics, sorting every 10
     steps, one output at the end) against the time its density and force stages took in the
     same steps (the free cube expands, so its neighbour loops get dearer as it runs)."""
-    setup = bench_setup(n1)
+    setup = bench_setup(n1, mode=mode)
     options = RunOptions(precision=precision, outputs=1, quiet=True, threads=threads)
     with tempfile.TemporaryDirectory() as tmp:
         probe = Simulation(BENCH_SCENE, None, setup, options, Path(tmp) / "probe")
@@ -141,6 +162,7 @@ def measure_run(n1: int, precision: Precision, threads: int, steps: int) -> dict
     # the first call of each is the set-up evaluation, outside the stepping time
     loops_s = sum(spent["density"][1:]) + sum(spent["forces"][1:])
     return {"n": len(setup.initial.m), "threads": threads, "steps": report["steps"],
+            "builds": sim.scheme.neighbours.builds,
             "step_ms": 1e3 * report["seconds_per_step"],
             "loops_ms": 1e3 * loops_s / report["steps"]}
 
@@ -183,6 +205,7 @@ def count_pairs(state, model: Model, grid) -> tuple[int, int]:
         _count_kernels[T] = count
     own = wp.zeros(model.n, dtype=wp.int32)
     pair = wp.zeros(model.n, dtype=wp.int32)
+    grid.search.grid.build(state.x)  # (a list mode builds no hash grid)
     wp.launch(_count_kernels[T], dim=model.n, inputs=[grid.search.grid.id, state.x, state.h, state.h_reach],
               outputs=[own, pair])
     return int(own.numpy().sum()), int(pair.numpy().sum())
@@ -222,71 +245,89 @@ def main() -> None:
             c_rows.append([n1**3, f"{c['neighbours']:.1f}", f"{c['density_ms']:.1f}",
                            f"{c['density_rate']:.1f}", f"{c['force_ms']:.1f}", f"{c['force_rate']:.1f}"])
         for precision in (Precision.FLOAT32, Precision.FLOAT64):
-            for t in threads:
-                r = measure(bench_setup(n1), precision, args.repeat, threads=t)
-                by_key[(n1, precision, t)] = r
-                if t == 1:
-                    ratio_d = f"{r['density_rate'] / c['density_rate']:.2f}" if c else "-"
-                    ratio_f = f"{r['force_rate'] / c['force_rate']:.2f}" if c else "-"
-                    rows.append([r["n"], precision.value, f"{r['neighbours']:.1f}",
-                                 f"{r['density_ms']:.1f}", f"{r['density_rate']:.1f}", ratio_d,
-                                 f"{r['force_ms']:.1f}", f"{r['force_rate']:.1f}", ratio_f])
-                    print(rows[-1], flush=True)
-    lines += ["### Neighbour kernels per core, against the C loops (1 thread)", ""]
-    lines += table(["N", "precision", "neighbours", "density ms", "density Mpairs/s", "/ C",
-                    "force ms", "force Mpairs/s", "/ C"], rows)
+            for mode in MODES:
+                for t in threads:
+                    r = measure(bench_setup(n1, mode=mode), precision, args.repeat, threads=t)
+                    by_key[(n1, precision, mode, t)] = r
+                    if t == 1:
+                        ratio_d = f"{r['density_rate'] / c['density_rate']:.2f}" if c else "-"
+                        ratio_f = f"{r['force_rate'] / c['force_rate']:.2f}" if c else "-"
+                        rows.append([r["n"], precision.value, mode.value,
+                                     f"{r['neighbours']:.1f}", f"{r['density_ms']:.1f}",
+                                     f"{r['density_rate']:.1f}", ratio_d, f"{r['force_ms']:.1f}",
+                                     f"{r['force_rate']:.1f}", ratio_f])
+                        print(rows[-1], flush=True)
+    lines += ["### Neighbour kernels per core, against the C loops (1 thread)", "",
+              "grid: the hash grid's query (every particle in the cells about i, ~330 candidates "
+              "for ~50 neighbours); list: the full Verlet list (warpsph.kernels.loop, \"full\": "
+              "each row the particles within (2 + skin/2) max(h, h_reach) + skin/2 h_min, "
+              "skin 0.4).", ""]
+    lines += table(["N", "precision", "search", "neighbours", "density ms",
+                    "density Mpairs/s", "/ C", "force ms", "force Mpairs/s", "/ C"], rows)
     lines += ["", "C yardstick (`gcc -O3 -march=native`, float32, cell list sorted by cell, the "
               "same run):", ""]
     lines += table(["N", "neighbours", "density ms", "density Mpairs/s", "force ms",
                     "force Mpairs/s"], c_rows)
 
     rows = []
-    for (n1, precision, t), r in by_key.items():
-        one = by_key[(n1, precision, 1)]
-        rows.append([r["n"], precision.value, t, f"{r['build_ms']:.1f}", f"{r['density_ms']:.1f}",
+    for (n1, precision, mode, t), r in by_key.items():
+        one = by_key[(n1, precision, mode, 1)]
+        rows.append([r["n"], precision.value, mode.value, t, f"{r['build_ms']:.1f}",
+                     f"{r['entries']:.1f}" if r["entries"] else "-", f"{r['density_ms']:.1f}",
                      f"{r['force_ms']:.1f}", f"{r['step_ms']:.1f}",
                      f"{one['step_ms'] / r['step_ms']:.2f}", f"{r['step_us_per_particle']:.2f}",
                      f"{r['step_ms'] / (r['density_ms'] + r['force_ms']):.2f}",
                      f"{r['bytes_per_particle']:.0f}"])
     lines += ["", "### Threads, linear cost, memory", "",
-              "Step: a bare DKD step (drift, grid build, density, EOS, forces, kick, drift). Speed-up: "
-              "the same step on 1 thread over this one. Results on 1 and 2 threads are "
-              "bit-identical (tests/test_threads.py).", ""]
-    lines += table(["N", "precision", "threads", "grid ms", "density ms", "force ms", "step ms",
-                    "speed-up", "us per particle-step", "step / (density + force)",
-                    "bytes/particle"], rows)
+              "Step: a bare DKD step (drift, the grid's build or the list's check, density, EOS, "
+              "forces, kick, drift; the lattice barely moves, so a list built once serves every "
+              "step: where particles move a skin's half a step, add the build). Build: the "
+              "grid's, or the list's (its cells and rows, no hash grid). Speed-up: the same step "
+              "on 1 thread over this one. Bytes: the fields, the h_reach buffers and the grid's "
+              "or the list's own arrays (rows with room for a quarter more, and the capacity "
+              "1.3 times the rooms). Results on 1 and 2 threads are bit-identical "
+              "(tests/test_threads.py).", ""]
+    lines += table(["N", "precision", "search", "threads", "build ms", "list entries",
+                    "density ms", "force ms", "step ms", "speed-up", "us per particle-step",
+                    "step / (density + force)", "bytes/particle"], rows)
 
     print("whole runs", flush=True)
     rows = []
-    for precision in (Precision.FLOAT32,):
+    for mode in MODES:
         for t in threads:
-            r = measure_run(46, precision, t, args.run_steps)
-            rows.append([r["n"], precision.value, t, r["steps"], f"{r['step_ms']:.1f}",
-                         f"{r['loops_ms']:.1f}", f"{r['step_ms'] / r['loops_ms']:.2f}"])
+            r = measure_run(46, Precision.FLOAT32, t, args.run_steps, mode)
+            rows.append([r["n"], "float32", mode.value, t, r["steps"],
+                         r["builds"] if mode == NeighbourMode.LIST else "-",
+                         f"{r['step_ms']:.1f}", f"{r['loops_ms']:.1f}",
+                         f"{r['step_ms'] / r['loops_ms']:.2f}"])
             print(rows[-1], flush=True)
     lines += ["", "### Whole step of a run", "",
               "`Simulation.run` on the same particles: time-step control, the finite / h / domain "
               "guard, diagnostics every step, sorting by cell every 10 steps, one output (VTK + "
               "HDF5) at the end; against the time its density and force stages took in those "
-              "steps (including the refresh at the output).", ""]
-    lines += table(["N", "precision", "threads", "steps", "ms per step",
-                    "density + force ms per step", "ratio"], rows)
+              "steps (including the refresh at the output). List builds: the run's, with the "
+              "one at its start (the free cube expands: h grows past the rows' reach).", ""]
+    lines += table(["N", "precision", "search", "threads", "steps", "list builds",
+                    "ms per step", "density + force ms per step", "ratio"], rows)
 
     print("small N", flush=True)
     rows = []
     for n1 in (int(s) for s in args.small.split(",")):
-        for t in threads:
-            r = measure(bench_setup(n1), Precision.FLOAT32, max(args.repeat, 10), threads=t)
-            overhead = r["step_ms"] - r["density_ms"] - r["force_ms"]
-            rows.append([r["n"], t, f"{r['step_ms']:.2f}", f"{r['density_ms']:.2f}",
-                         f"{r['force_ms']:.2f}", f"{overhead:.2f}",
-                         f"{r['step_us_per_particle']:.2f}"])
-            print(rows[-1], flush=True)
+        for mode in MODES:
+            for t in threads:
+                r = measure(bench_setup(n1, mode=mode), Precision.FLOAT32, max(args.repeat, 10),
+                            threads=t)
+                overhead = r["step_ms"] - r["density_ms"] - r["force_ms"]
+                rows.append([r["n"], mode.value, t, f"{r['step_ms']:.2f}",
+                             f"{r['density_ms']:.2f}", f"{r['force_ms']:.2f}", f"{overhead:.2f}",
+                             f"{r['step_us_per_particle']:.2f}"])
+                print(rows[-1], flush=True)
     lines += ["", "### Small N: per-step overhead (float32)", "",
-              "Overhead = bare step - density - force: the grid build, the EOS and the "
-              "leapfrog's four streaming launches (drift, predict, kick, drift).", ""]
-    lines += table(["N", "threads", "step ms", "density ms", "force ms", "overhead ms",
-                    "us per particle-step"], rows)
+              "Overhead = bare step - density - force: the grid build (or the list's check), "
+              "the EOS and the leapfrog's four streaming launches (drift, predict, kick, "
+              "drift).", ""]
+    lines += table(["N", "search", "threads", "step ms", "density ms", "force ms",
+                    "overhead ms", "us per particle-step"], rows)
 
     print("particle order", flush=True)
     rows = []
@@ -304,7 +345,8 @@ def main() -> None:
                  f"{r['density_ms']:.1f}", f"{r['force_ms']:.1f}"])
     print(rows[-1], flush=True)
     lines += ["", "### Particle order in memory (float32, 1 thread)", "",
-              "Runs sort their particles by grid cell every 10 steps and at every output.", ""]
+              "Over the list (the 3-D default). Runs sort their particles by grid cell every "
+              "10 steps and at every output.", ""]
     lines += table(["N", "memory order", "density ms", "force ms"], rows)
 
     lines += ["", "CUDA: no GPU was lent to the session that produced these figures; the kernels "

@@ -106,6 +106,9 @@ class NeighbourGrid:
 
 #: the list's capacity against the candidates of its first build
 LIST_HEADROOM = 1.3
+#: the share of a full list's skin left for h to grow, the rest for the particles to move (in
+#: Sedov 2-D, 3/4 gave as many rebuilds, more of them for moves, and the same time a step)
+GROWTH_SHARE = 0.5
 
 
 class CellBins:
@@ -184,17 +187,34 @@ def bin_box(dim: int, radius: float, lower, upper, box: tuple | None) -> tuple:
 
 class NeighbourSearch:
     """The neighbours of a scheme's passes: ``"grid"`` (rebuilt every step) or ``"list"`` (a
-    Verlet list of the candidates within ``radius + skin``, kept while valid).
+    Verlet list, kept while valid).
+
+    A ``"half"`` list (the water scheme's: a fixed pass radius) holds the candidates within
+    ``radius + skin``, each pair of moving particles once. A ``"full"`` list (the gas scheme's:
+    h adapts; ``radius`` is the support in units of h, ``skin`` in units of h) holds on row i
+    every candidate within reach_i + skin, reach_i = (``radius`` + ``skin`` / 2) H_i, H_i =
+    max(h_i, h_reach_i) at the build (the field ``h_build``): the pass radii support h_i and
+    support h_reach_i may grow by skin / (2 support) before a row falls back to the grid; the
+    skin for the positions is an absolute length, ``skin`` / 2 times the initial conditions'
+    smallest h (:meth:`scale`). ``GROWTH_SHARE`` splits the skin so.
 
     ``update(p)`` before the passes of a step; ``struct`` is the kernels' argument;
     ``invalidate()`` makes the next update rebuild the list. A list mode needs the particles'
     field ``x_build`` (where they were at the build)."""
 
     def __init__(self, grid: NeighbourGrid, mode: str = "grid", radius: float = 0.0,
-                 skin: float = 0.0, n: int = 0, n_moving: int | None = None):
+                 skin: float = 0.0, n: int = 0, n_moving: int | None = None,
+                 rows: str = "half"):
         if mode not in ("grid", "list"):
             raise ValueError(f"neighbours {mode!r}: 'grid' or 'list'")
-        self.grid, self.mode, self.radius, self.skin = grid, mode, radius, skin
+        if rows not in ("half", "full"):
+            raise ValueError(f"list rows {rows!r}: 'half' or 'full'")
+        self.grid, self.mode, self.radius, self.rows = grid, mode, radius, rows
+        self.full = mode == "list" and rows == "full"
+        #: a half list's skin; a full list's, an absolute length, once its first build set it
+        self.skin = None if self.full else skin
+        self.skin_h = skin  # a full list's skin in units of h
+        self.wanted = 0  # a full list's entries at its next build (:meth:`reserve`)
         self.n = n
         self.n_moving = n if n_moving is None else n_moving  # the rows beyond: moving only
         dev, T = grid.device, grid.scalar
@@ -203,16 +223,34 @@ class NeighbourSearch:
         self.struct.skin = 0.0
         self.struct.n_moving = self.n_moving
         self.struct.id = wp.zeros(0, dtype=wp.int32, device=dev)  # the particles', at a build
+        self.struct.missed = wp.zeros(1, dtype=wp.int32, device=dev)  # the step report reads it
+        self.struct.reach = wp.zeros(n if self.full else 0, dtype=wp.float32, device=dev)
+        self.struct.cell_start = self.struct.cell_index = wp.zeros(0, dtype=wp.int32, device=dev)
+        self.struct.cell_first = self.struct.cell_dims = wp.vec3i(0, 0, 0)
+        self.struct.cell_width = 0.0
         self.stale = True
         self.resuming = False  # the next build over x_build (a restart: where the run built)
         self.builds = 0
         self.count_passes = 0  # builds that counted their rows first
-        if mode == "list":
+        kernels = list_kernels(T)
+        if self.full:
+            self.reserve_kernel, self.fill_kernel = kernels.reserve, kernels.fill_full
+            self.box = None  # the bins' cells (bin_box)
+            self.bins = [CellBins(0, n, T, dev, kernels.bins)]
+            self.counts = wp.zeros(n + 1, dtype=wp.int32, device=dev)
+            self.struct.start = wp.zeros(n + 1, dtype=wp.int32, device=dev)
+            self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
+            self.struct.count = wp.zeros(n, dtype=wp.int32, device=dev)
+            self.flags = wp.zeros(1, dtype=wp.int32, device=dev)
+            self.counted = False
+            self.struct.slab = wp.zeros(0, dtype=wp.int32, device=dev)
+            self.struct.rows = wp.zeros(0, dtype=wp.int32, device=dev)
+        elif mode == "list":
             #: the list's build bins the moving and the fixed particles apart: a fixed row
             #: scans moving ones only (most candidates of a wall are walls: in 3-D they were
             #: 3/4 of the build), a moving row half the moving ones (warpsph.kernels.lists.fill)
-            (self.slab_kernel, self.reserve_kernel, self.fill_kernel,
-             *bin_kernels) = list_kernels(T)
+            self.slab_kernel, self.reserve_kernel = kernels.slabs, kernels.reserve
+            self.fill_kernel, bin_kernels = kernels.fill, kernels.bins
             self.box = None  # the bins' cells (bin_box)
             self.bins = [CellBins(0, self.n_moving, T, dev, bin_kernels),
                          CellBins(self.n_moving, n - self.n_moving, T, dev, bin_kernels)]
@@ -237,7 +275,14 @@ class NeighbourSearch:
             self.struct.rows = wp.zeros(0, dtype=wp.int32, device=dev)
 
     @property
+    def iterator(self) -> str:
+        """The neighbour loop's iterator (warpsph.kernels.loop) over this search."""
+        return "full" if self.full else self.mode
+
+    @property
     def kernels(self) -> list:
+        if self.full:
+            return [self.reserve_kernel, self.fill_kernel, *self.bins[0].kernels]
         return ([self.slab_kernel, self.reserve_kernel, self.fill_kernel, *self.bins[0].kernels]
                 if self.mode == "list" else [])
 
@@ -248,6 +293,9 @@ class NeighbourSearch:
         if self.mode != "list":
             return 0
         nb = self.struct
+        if self.full:
+            arrays = (nb.index, nb.start, nb.count, nb.reach, self.counts)
+            return sum(a.capacity for a in arrays) + self.bins[0].nbytes()
         arrays = (nb.index, nb.start, nb.count, nb.slab, nb.rows, self.row_keys, self.counts)
         return sum(a.capacity for a in arrays) + sum(b.nbytes() for b in self.bins)
 
@@ -260,6 +308,12 @@ class NeighbourSearch:
         displacements since the build, and so the rebuilds and the sorts they time, are the
         run's (bit-identical restarts)."""
         self.stale = self.resuming = True
+
+    def scale(self, h_min: float) -> None:
+        """A full list's skin for the positions: (1 - GROWTH_SHARE) ``skin`` times ``h_min``,
+        the initial conditions' smallest h (the same for a restart and on every rank)."""
+        if self.full:
+            self.skin = (1.0 - GROWTH_SHARE) * self.skin_h * h_min
 
     def build_where_built(self, p, launch, keep: bool) -> None:
         """Build the grid (and list) now, over ``x_build`` where the run built its list last,
@@ -277,17 +331,27 @@ class NeighbourSearch:
         replayed with stale fields (warpsph.launch records arguments by identity)."""
         new = Neighbours()
         for name in ("grid", "start", "count", "index", "capacity", "skin", "n_moving", "slab",
-                     "rows", "id"):
+                     "rows", "id", "reach", "missed", "cell_start", "cell_index", "cell_first",
+                     "cell_dims", "cell_width"):
             setattr(new, name, changes.get(name, getattr(self.struct, name)))
         self.struct = new
 
     def reserve(self, entries: int) -> None:
-        """Room for ``entries`` candidates (with headroom); the next update rebuilds."""
+        """Room for ``entries`` candidates (with headroom); the next update rebuilds. A full
+        list's rows beyond the capacity scan the build's cells instead, with the same sums, so
+        it takes the room at its next build, when one is due (the rebuilds, and the sums, are
+        then the same whatever the capacity: on 1 or K ranks)."""
+        if self.full and self.struct.capacity > 0:
+            self.wanted = max(self.wanted, entries)
+            return
+        self._allocate(entries)
+        self.stale = True
+
+    def _allocate(self, entries: int) -> None:
         if entries > self.struct.capacity:
             capacity = int(LIST_HEADROOM * entries) + 64
             self._replace(index=wp.zeros(capacity, dtype=wp.int32, device=self.grid.device),
                           capacity=capacity)
-        self.stale = True
 
     def update(self, p, launch) -> None:
         """The grid (every step in grid mode) and, where stale, the list, over p.x."""
@@ -297,6 +361,9 @@ class NeighbourSearch:
                 self._replace(grid=self.grid.id)
             return
         if not self.stale:
+            return
+        if self.full:
+            self._build_full(p, launch)
             return
         x = p.x_build if self.resuming else p.x
         grid, T = self.grid, self.grid.scalar
@@ -344,6 +411,58 @@ class NeighbourSearch:
         self.stale = self.resuming = False
         self.builds += 1
 
+    def _build_full(self, p, launch) -> None:
+        """A full list's build (over x_build and h_build when resuming): the grid, rows
+        reserved from the last counts (counted first at the first build), the fill, and a
+        second fill where a row outgrew its room (as the half list's build)."""
+        x = p.x_build if self.resuming else p.x
+        T = self.grid.scalar
+        self._allocate(self.wanted)
+        growth = T(self.radius + GROWTH_SHARE * self.skin_h)
+        keep = int(self.resuming)  # h_build as restored, else the rows' H now
+        # cells half the grid's (about half the widest row's radius): a row scans the runs of
+        # cells about it, 5 a side, two fifths of the candidates of cells of its radius
+        width = T(0.5 * self.grid.cell)
+        bins = self.bins[0]
+        if self.box is not None and bins.struct.width != width:
+            self.box = bins.box = None  # cells of another width (the grid's cell changed)
+        self.box = bin_box(self.grid.dim, float(width), self.grid.lower, self.grid.upper,
+                           self.box)
+        bins.build(launch, x, p.id, width, self.box)
+        c, nb = bins.struct, self.struct
+        if (nb.id is not p.id or nb.skin != wp.float32(self.skin)
+                or nb.cell_start is not c.start or nb.cell_width != float(c.width)):
+            self._replace(id=p.id, skin=float(self.skin), cell_start=c.start,
+                          cell_index=c.index, cell_first=c.first, cell_dims=c.dims,
+                          cell_width=float(c.width))
+        self.flags.zero_()
+
+        def fill(capacity: int, again: int = 0, site: str = "") -> None:
+            launch(self.fill_kernel, self.n, [self.struct, bins.struct, x, p.h, p.h_reach,
+                                              p.h_build, keep, growth, capacity, self.flags,
+                                              again], split=not again, site=site)
+
+        def reserve(again: int = 0) -> None:
+            launch(self.reserve_kernel, self.n, [self.struct.count, self.counts, self.flags,
+                                                 again], min_chunk=STREAMING_CHUNK,
+                   site=str(again))
+            wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)
+
+        if not self.counted:
+            fill(0, site="count")
+            self.count_passes += 1
+        reserve()
+        if self.struct.capacity == 0:
+            self.reserve(int(self.struct.start.numpy()[self.n]))
+        fill(self.struct.capacity)
+        reserve(again=1)
+        fill(self.struct.capacity, again=1, site="again")
+        self.counted = True
+        if not self.resuming:
+            wp.copy(p.x_build, p.x)
+        self.stale = self.resuming = False
+        self.builds += 1
+
     def sorted(self, order: wp.array | None, launch) -> None:
         """The particles were sorted, new particle k being old ``order[k]`` (a device array;
         None: unknown). A row's count does not depend on the indices (a pair's row is chosen
@@ -363,8 +482,8 @@ class NeighbourSearch:
         grid aside); None in grid mode (every step builds)."""
         if self.mode != "list":
             return None
-        return (summary.list_entries > self.struct.capacity
-                or self.due(summary.displacement, summary.speed_max, summary.dt_next))
+        outgrown = summary.list_entries > self.struct.capacity and not self.full
+        return (outgrown or summary.list_missed or self.due(summary.displacement, summary.speed_max, summary.dt_next))
 
     def after_step(self, summary, sorted_: bool, grid_changed: bool) -> None:
         """Decide from the step report whether the next step needs a new list: a list too
@@ -374,7 +493,7 @@ class NeighbourSearch:
             return
         if summary.list_entries > self.struct.capacity:
             self.reserve(summary.list_entries)
-        elif sorted_ or grid_changed or self.rebuild_due(summary):
+        if sorted_ or grid_changed or self.rebuild_due(summary):
             self.stale = True
 
     @property

@@ -235,6 +235,7 @@ class Simulation:
         self.particles = fields_.allocate(scheme.struct_name, scheme.fields, model, values,
                                           scheme.empty)
         scheme.grid.configure(cell, lower, upper)
+        scheme.neighbours.scale(float(np.min(self.setup.initial.h)))  # every rank's the same
         scheme.halo = local.halo
         local.halo.bind(model.launch, model.device)
         self.model, self.scheme = model, scheme

@@ -32,6 +32,7 @@ class Summary:
     limiter_next: str
     newton_failed: bool
     list_entries: int  # the neighbour list's candidates (0 without a list)
+    list_missed: bool  # a pass reached past a full list's row (the next step rebuilds it)
     displacement: float  # the largest distance from the last list build
     inside_obstacles: int  # fluid particles inside an obstacle
     speed_max: float  # the largest |v| of the fluid
@@ -113,8 +114,8 @@ class StepReport:
         # their arguments never change: recorded once, replayed every step
         self._finish = wp.launch(self.finish, 1, inputs=[
             self.partials, self.blocks, self.start, self.params, self.newton_failed,
-            scheme.neighbours.struct.start, self.point_values, self.clock, self.dt, self.record],
-            device=dev, record_cmd=True)
+            scheme.neighbours.struct.start, scheme.neighbours.struct.missed, self.point_values,
+            self.clock, self.dt, self.record], device=dev, record_cmd=True)
         self._advance = wp.launch(self.advance_kernel, 1, inputs=[self.clock], device=dev,
                                   record_cmd=True)
         self._global = None
@@ -125,8 +126,8 @@ class StepReport:
                                           shape=(wp.types.type_size_in_bytes(Totals),))
             self._finish_global = wp.launch(self.finish, 1, inputs=[
                 self.global_totals, 1, self.start, self.params, self.newton_failed,
-                scheme.neighbours.struct.start, self.point_values, self.clock, self.dt,
-                self.record], device=dev, record_cmd=True)
+                scheme.neighbours.struct.start, scheme.neighbours.struct.missed, self.point_values,
+                self.clock, self.dt, self.record], device=dev, record_cmd=True)
 
     @property
     def kernels(self) -> list:
@@ -161,15 +162,15 @@ class StepReport:
 
     def _combine_ranks(self) -> None:
         """Every rank's totals combined, and the finish (the time step) run again on them; the
-        Newton flag and the point probes (each from the rank that holds its point) kept aside
-        for :meth:`read`."""
+        Newton and list flags (any rank's) and the point probes (each from the rank that holds
+        its point) kept aside for :meth:`read`."""
         from .parallel.record import combine_record
 
         record = self._record_bytes.numpy().view(self._record_dtype).copy()
-        totals, failed, values = combine_record(self.ranks, record, self.point_owners)
+        totals, failed, missed, values = combine_record(self.ranks, record, self.point_owners)
         self._global_bytes.assign(totals.view(np.uint8))
         self._finish_global.launch()
-        self._global = (failed, values)
+        self._global = (failed, values, missed)
 
     def read(self) -> Summary:
         """The record, copied to the host (the step's one transfer) and decoded."""
@@ -179,12 +180,14 @@ class StepReport:
         if self._global is not None:  # several ranks
             r["newton_failed"] = self._global[0]
             r["points"] = self._global[1] + list(r["points"])[len(self._global[1]):]
+            r["list_missed"] = self._global[2]
         code = r["criterion"]
         limiter = "output" if code == OUTPUT_CRITERION else self.criteria[int(code)]
         return Summary(
             t=r["t"], dt_next=r["dt_next"], t_next=r["t_next"], landing=bool(r["landing"]),
             limiter_next=limiter, newton_failed=bool(r["newton_failed"]),
-            list_entries=r["list_entries"], displacement=tot["displacement"],
+            list_entries=r["list_entries"], list_missed=bool(r["list_missed"]),
+            displacement=tot["displacement"],
             speed_max=tot["speed"], inside_obstacles=tot["inside"], mass=tot["mass"],
             momentum=tuple(tot["momentum"]), momentum_abs_sum=tot["momentum_abs"],
             kinetic_energy=tot["kinetic"], internal_energy=tot["internal"],

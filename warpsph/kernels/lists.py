@@ -44,11 +44,12 @@ would lie in the slabs on both sides: a third of the rows a launch, which in the
 too few to split over 2 threads, 3.13-3.18 ms a step against 2.68-2.90 with two.)"""
 
 import functools
+from types import SimpleNamespace
 
 import warp as wp
 
 from .common import vector_type
-from .loop import Neighbours
+from .loop import Neighbours, non_negative
 
 
 @functools.cache
@@ -231,7 +232,72 @@ def list_kernels(T):
                 b -= 1
             nb.index[b + 1] = value
 
-    return slabs, reserve, fill, bin_cells, cell_starts
+    @wp.kernel(enable_backward=False)
+    def fill_full(offset: int, nb: Neighbours, cells: Cells, x: wp.array(dtype=V),
+                  h: wp.array(dtype=T), h_reach: wp.array(dtype=T), h_build: wp.array(dtype=T),
+                  keep: int, growth: T, capacity: int, flags: wp.array(dtype=wp.int32),
+                  again: int):
+        """Row i of a full list (warpsph.kernels.loop, ``"full"``): every particle within
+        reach_i + skin of x_i (i too), reach_i = ``growth`` H_i, H_i = max(h_i, h_reach_i) (the
+        largest h whose support holds i), written to ``h_build`` (``keep``: read from it, a
+        restart's), scanned from the cells about x_i in their order; its count and reach. Into
+        its room as :func:`fill` does (``flags``, ``again``, ``capacity`` the same way), but
+        for the room's last place: each candidate is written at the row's next free place,
+        inside or not, so the last place is the fill's scratch and a row holds one fewer."""
+        i = wp.tid() + offset
+        if again != 0 and flags[0] == 0:
+            return
+        first = nb.start[i]
+        places = int(0)
+        if nb.start[i + 1] <= capacity:
+            places = nb.start[i + 1] - first
+        room = wp.max(places - 1, 0)
+        xi = x[i]
+        if keep == 0:
+            h_build[i] = wp.max(h[i], h_reach[i])
+        reach = growth * h_build[i]
+        radius = reach + T(nb.skin)
+        radius2 = radius * radius
+        corner = V(radius, radius, radius)
+        lower = cell_of(cells, xi - corner)
+        upper = cell_of(cells, xi + corner)
+        rows = 1  # the y cells of one run (all of them in 2-D, as in scan)
+        if cells.dims[2] == 1:
+            rows = upper[1] - lower[1] + 1
+        c = int(0)
+        # scan's loops written out: a call per run passes both structs by value (the
+        # Neighbours' arrays alone are ~0.6 kB), which in 3-D (25 runs a row) was most of a
+        # build's time
+        cx = lower[0]
+        while cx <= upper[0]:
+            cy = lower[1]
+            while cy <= upper[1]:
+                k = cells.start[linear(cells, cx, cy, lower[2])]
+                end = cells.start[linear(cells, cx, cy + rows - 1, upper[2]) + 1]
+                if places > 0:
+                    # without a branch: each candidate is written at the row's next free
+                    # place (the scratch, once full), and counts if inside (a test that fails
+                    # a quarter of the time, mispredicted, was half the build's time)
+                    while k < end:
+                        m = non_negative(k)
+                        k += 1
+                        dx = xi - cells.x[m]
+                        nb.index[non_negative(first + wp.min(c, room))] = cells.index[m]
+                        c += int(wp.dot(dx, dx) < radius2)
+                else:
+                    while k < end:
+                        dx = xi - cells.x[non_negative(k)]
+                        k += 1
+                        c += int(wp.dot(dx, dx) < radius2)
+                cy += rows
+            cx += 1
+        nb.count[i] = c
+        nb.reach[i] = wp.float32(reach)
+        if c > room and places > 0 and again == 0:
+            flags[0] = 1
+
+    return SimpleNamespace(slabs=slabs, reserve=reserve, fill=fill, fill_full=fill_full,
+                           bins=(bin_cells, cell_starts))
 
 
 @wp.func
@@ -245,3 +311,4 @@ def slab_start(nb: Neighbours, t: int) -> bool:
     """Whether position t of ``nb.rows`` begins a slab: its row is the first of its slab in the
     visiting order."""
     return t == 0 or nb.slab[nb.rows[t - 1]] != nb.slab[nb.rows[t]]
+

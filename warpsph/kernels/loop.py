@@ -10,7 +10,7 @@ for every candidate j with r_ij < radius (``me`` holds what the kernel loaded of
 
 - ``"grid"``: the hash grid's query, rebuilt every step (a superset of the neighbours: every
   particle in the cells overlapping the query box, i itself included);
-- ``"list"``: a Verlet list (:class:`Neighbours`, CSR: the candidates of i are
+- ``"list"``: a half Verlet list (:class:`Neighbours`, CSR: the candidates of i are
   ``index[start[i]:start[i] + count[i]]``, every j within the list radius, the pass radius plus
   a skin, when it was built, in increasing j), reused while no particle has moved more than half the
   skin. It is a *half* list for the moving particles: each pair of moving particles is on one
@@ -20,6 +20,14 @@ for every candidate j with r_ij < radius (``me`` holds what the kernel loaded of
   reach, a fixed row every moving one (no pass sums two fixed particles). A particle whose list
   did not fit the list's capacity queries the grid of the build, with the radius widened by
   the skin, and keeps the candidates its row would have held.
+- ``"full"``: a full Verlet list for a pass radius that varies per particle and step (adaptive
+  h): every candidate within ``reach[i] + skin`` of i, i itself included, on i's row, in the
+  order of the build's cells (the particles binned at the build, warpsph.kernels.lists; x
+  slowest, within a cell by index). A pass of radius up to ``reach[i]`` reads the row; a
+  larger one (h grew past the row's reach: it sets ``missed``, and the step report makes the
+  next step rebuild), or a row beyond the capacity, scans those cells about x_i, widened by the
+  skin: the same candidates in the same order, so the sums are the same bit for bit either way
+  (and so the same on 1 or K ranks, whose capacities differ).
 
 Either way the distance test below keeps the candidates inside ``radius``, and each pair
 function decides what r = 0 means for its sums (the self term of a density sum; no gradient).
@@ -48,6 +56,14 @@ class Neighbours:
     slab: wp.array(dtype=wp.int32)  # each particle's slab at the build ("list" mode)
     rows: wp.array(dtype=wp.int32)  # the moving rows by (slab, index) ("list" mode)
     id: wp.array(dtype=wp.int32)  # the particles' ids ("list" mode; the particles' field)
+    reach: wp.array(dtype=wp.float32)  # the largest pass radius each row serves ("full")
+    missed: wp.array(dtype=wp.int32)  # set where a pass reached past a row ("full")
+    # the cells of a full list's build (warpsph.kernels.lists.cells_struct): CSR of particles
+    cell_start: wp.array(dtype=wp.int32)
+    cell_index: wp.array(dtype=wp.int32)
+    cell_first: wp.vec3i
+    cell_dims: wp.vec3i
+    cell_width: wp.float64  # the cells' edge, as the run's precision held it
 
 
 @wp.func
@@ -80,9 +96,12 @@ def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid", 
     2-D)."""
     V = vector_type(T)
     W = vector_type(T, length)
-    if iterator not in ("grid", "list"):
-        raise ValueError(f"neighbour iterator {iterator!r}: 'grid' or 'list'")
+    if iterator not in ("grid", "list", "full"):
+        raise ValueError(f"neighbour iterator {iterator!r}: 'grid', 'list' or 'full'")
+    if iterator == "full" and length != 3:
+        raise ValueError("a full list's loop reads vec3 positions")
     listed = iterator == "list"
+    full = iterator == "full"
     if position is None:
         if length != 3:
             raise ValueError("a loop over vectors of fewer than 3 components needs a position")
@@ -94,22 +113,74 @@ def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid", 
     point = vector_maps(T, length).widen  # x_i as the hash grid's vec3
 
     @wp.func
-    def loop(nb: Neighbours, p: Particles, params: Params, me: Me, i: int, xi: W, radius: T,
-             acc: Acc) -> Acc:
+    def row(nb: Neighbours, p: Particles, params: Params, me: Me, i: int, xi: W, radius2: T,
+            acc: Acc) -> Acc:
+        """``pair`` folded over the candidates of i's row inside the radius."""
+        k = nb.start[i]
+        stop = k + nb.count[i]
+        while k < stop:  # (a while loop: range's test of the step's sign, 5 % here)
+            j = non_negative(nb.index[k])
+            k += 1
+            dx = xi - position(p, j)
+            r2 = wp.dot(dx, dx)
+            if r2 >= radius2:
+                continue
+            acc = pair(p, params, me, j, dx, r2, acc)
+        return acc
+
+    @wp.func
+    def cell(nb: Neighbours, x: T, k: int) -> int:
+        """The build's cell of coordinate x along axis k (clamped, as the build bins)."""
+        c = int(wp.floor(x / T(nb.cell_width))) - nb.cell_first[k]
+        return wp.clamp(c, 0, nb.cell_dims[k] - 1)
+
+    @wp.func
+    def cells(nb: Neighbours, p: Particles, params: Params, me: Me, xi: W, radius: T,
+              acc: Acc) -> Acc:
+        """``pair`` folded over the particles in the build's cells within radius + skin of
+        x_i, in the cells' order (as :func:`warpsph.kernels.lists` fills a full row)."""
         radius2 = radius * radius
-        if wp.static(listed):
-            k = nb.start[i]
-            stop = k + nb.count[i]
-            if nb.start[i + 1] <= nb.capacity:
-                while k < stop:  # (a while loop: range's test of the step's sign, 5 % here)
-                    j = non_negative(nb.index[k])
+        reach = radius + T(nb.skin)
+        lower = wp.vec3i(cell(nb, xi[0] - reach, 0), cell(nb, xi[1] - reach, 1),
+                         cell(nb, xi[2] - reach, 2))
+        upper = wp.vec3i(cell(nb, xi[0] + reach, 0), cell(nb, xi[1] + reach, 1),
+                         cell(nb, xi[2] + reach, 2))
+        rows = 1  # the y cells of one run: all of them in 2-D (one z cell)
+        if nb.cell_dims[2] == 1:
+            rows = upper[1] - lower[1] + 1
+        cx = lower[0]
+        while cx <= upper[0]:
+            cy = lower[1]
+            while cy <= upper[1]:
+                k = nb.cell_start[(cx * nb.cell_dims[1] + cy) * nb.cell_dims[2] + lower[2]]
+                end = nb.cell_start[(cx * nb.cell_dims[1] + cy + rows - 1) * nb.cell_dims[2]
+                                    + upper[2] + 1]
+                while k < end:
+                    j = non_negative(nb.cell_index[non_negative(k)])
                     k += 1
                     dx = xi - position(p, j)
                     r2 = wp.dot(dx, dx)
                     if r2 >= radius2:
                         continue
                     acc = pair(p, params, me, j, dx, r2, acc)
-                return acc
+                cy += rows
+            cx += 1
+        return acc
+
+    @wp.func
+    def loop(nb: Neighbours, p: Particles, params: Params, me: Me, i: int, xi: W, radius: T,
+             acc: Acc) -> Acc:
+        radius2 = radius * radius
+        if wp.static(listed):
+            if nb.start[i + 1] <= nb.capacity:
+                return row(nb, p, params, me, i, xi, radius2, acc)
+        if wp.static(full):
+            if radius <= T(nb.reach[i]):
+                if nb.start[i + 1] <= nb.capacity:
+                    return row(nb, p, params, me, i, xi, radius2, acc)
+            else:
+                nb.missed[0] = 1  # the same value from every thread: no race
+            return cells(nb, p, params, me, xi, radius, acc)
         for candidate in wp.hash_grid_query(nb.grid, point(xi), radius + T(nb.skin)):
             j = non_negative(candidate)
             if wp.static(listed):

@@ -72,6 +72,7 @@ class Report:
     criterion: wp.float64  # ... and the scheme's criterion that set it (OUTPUT_CRITERION)
     newton_failed: int  # a smoothing-length iteration failed since the last report
     list_entries: int  # the neighbour list's candidates (more than its capacity: rebuild)
+    list_missed: int  # a pass reached past a full list's row since the last report (rebuild)
     points: Probes  # the point probes' values (the scheme's point-probe kernel)
     totals: Totals
 
@@ -180,6 +181,9 @@ def report_kernels(fold, time_step, Particles, Params, T):
             acc.upper = wp.max(acc.upper, x)
             acc.finite *= finite3(x) * finite3(v) * int(wp.isfinite(rho)) * int(
                 wp.isfinite(p.pressure[i]))
+            if p.x_build.shape[0] > 0:  # a Verlet list's
+                acc.displacement = wp.max(acc.displacement,
+                                          wp.length(x - wp.vec3d(p.x_build[i])))
             for k in range(n_probes):
                 spec = probes[k]
                 off = wp.cw_mul(x - spec.near, spec.near_mask)
@@ -202,6 +206,7 @@ def report_kernels(fold, time_step, Particles, Params, T):
     @wp.kernel(enable_backward=False)
     def finish(partials: wp.array(dtype=Totals), count: int, start: Totals, params: Params,
                newton_failed: wp.array(dtype=int), list_start: wp.array(dtype=wp.int32),
+               list_missed: wp.array(dtype=wp.int32),
                points: wp.array(dtype=wp.float64), clock: wp.array(dtype=wp.float64),
                dt: wp.array(dtype=T), report: wp.array(dtype=Report)):
         tot = start
@@ -235,6 +240,8 @@ def report_kernels(fold, time_step, Particles, Params, T):
         r.criterion = criterion
         r.newton_failed = newton_failed[0]
         r.list_entries = list_start[list_start.shape[0] - 1]
+        r.list_missed = list_missed[0]
+        list_missed[0] = 0
         for k in range(MAX_PROBES):
             r.points[k] = points[k]
         r.totals = tot

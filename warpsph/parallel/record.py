@@ -1,8 +1,9 @@
 """The step report over several ranks: each rank reduces its own particles (ghosts weigh 0 in
 the sums, and count in the extrema as the exact copies they are); the records are combined
 over the ranks in one allreduce of a small float64 array (its first part summed, the rest
-maximised: the minima negated, the Newton flag, each point probe from the rank whose box holds
-its point), and the time step is decided again from the combined totals on every rank, so every
+maximised: the minima negated, the Newton flag, the full list's miss flag (so every rank
+rebuilds its list when any rank's pass reached past a row, as one rank would), each point probe
+from the rank whose box holds its point), and the time step is decided again from the combined totals on every rank, so every
 rank takes the same dt, the same output landing and the same decisions from the same summary."""
 
 from __future__ import annotations
@@ -29,8 +30,8 @@ def _unpack(totals: np.ndarray, names, flat: np.ndarray) -> None:
 
 
 def combine_record(ranks: Ranks, record: np.ndarray, point_owners: tuple[int, ...]):
-    """(totals, Newton flag, point probe values) of every rank's ``record`` (a one-element
-    structured array of the step report's dtype)."""
+    """(totals, Newton flag, list miss flag, point probe values) of every rank's ``record`` (a
+    one-element structured array of the step report's dtype)."""
     totals = record["totals"]
     criteria = totals["criteria"][0]
     points = np.zeros(len(point_owners))
@@ -41,7 +42,8 @@ def combine_record(ranks: Ranks, record: np.ndarray, point_owners: tuple[int, ..
     n_sums, n_max, n_min = len(sums), len(maxima), len(minima)
     summed = np.concatenate([sums, points])
     maxed = np.concatenate([maxima, criteria[2:], -minima, -criteria[:2],
-                            [float(record["newton_failed"][0])]])
+                            [float(record["newton_failed"][0]),
+                             float(record["list_missed"][0])]])
     both = ranks.allreduce_sum_max(np.concatenate([summed, maxed]), len(summed))
     summed, maxed = both[:len(summed)], both[len(summed):]
     out = totals.copy()
@@ -50,4 +52,4 @@ def combine_record(ranks: Ranks, record: np.ndarray, point_owners: tuple[int, ..
     _unpack(out, MINIMA, -maxed[n_max + 1:n_max + 1 + n_min])
     out["criteria"][0] = np.concatenate([-maxed[n_max + 1 + n_min:n_max + 3 + n_min],
                                          maxed[n_max:n_max + 1]])
-    return out, bool(maxed[-1]), [float(v) for v in summed[n_sums:]]
+    return out, bool(maxed[-2]), bool(maxed[-1]), [float(v) for v in summed[n_sums:]]

@@ -88,6 +88,7 @@ class Scheme:
         lower, upper = ic.x.min(axis=0), ic.x.max(axis=0)
         h = ic.h.astype(self.model.numpy_dtype)  # as the device holds it
         self.grid.configure(self.grid.cell_size(h), lower, upper)
+        self.neighbours.scale(float(h.min()))
         return fields_.allocate(self.struct_name, self.fields, self.model, self.initial_fields(ic),
                                 self.empty)
 

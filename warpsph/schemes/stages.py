@@ -17,17 +17,23 @@ class FindNeighbours:
     refresh_on_output = True
 
     def __init__(self, model: Model, smoothing, mode: str = "grid", radius: float = 0.0,
-                 skin: float = 0.0):
+                 skin: float = 0.0, rows: str = "half"):
         reach = (radius + skin) / radius if mode == "list" else 1.0
         grid = NeighbourGrid(model.dim, SUPPORT[smoothing], model.scalar, model.device, reach)
         self.model = model
-        self.search = NeighbourSearch(grid, mode, radius, skin, model.n, model.n_moving)
+        self.search = NeighbourSearch(grid, mode, radius, skin, model.n, model.n_moving, rows)
 
     @property
     def kernels(self) -> list:
         return self.search.kernels
 
     def describe(self) -> str:
+        if self.search.full:
+            return (f"full Verlet list: on each row every candidate within (support + skin / 2) "
+                    f"max(h, h_reach) + a skin (skin {self.search.skin_h:g} h), in the order of "
+                    "the hash grid's query, rebuilt when a particle may have moved half the "
+                    "skin's length, when a pass reached past a row (which then read the grid), "
+                    "after a sort by cell, or when it outgrew its capacity")
         if self.search.mode == "list":
             return (f"half Verlet list of the neighbours within the support "
                     f"{self.search.radius:.4g} + a skin {self.search.skin:.4g} (CSR built over "

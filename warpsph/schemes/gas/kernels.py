@@ -67,7 +67,8 @@ def force_struct(T):
 
 
 @functools.cache
-def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False):
+def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False,
+                   iterator: str = "grid"):
     """Kernel: adaptive-h summation density. Writes h, rho, omega, div_v, curl_v, h_reach (into
     the buffer ``reach``), h_iterations (passes used, or -1 where the iteration did not
     converge) and, if ``gradient``, grad_v (else div and curl are summed directly)."""
@@ -125,7 +126,7 @@ def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False):
                 acc.curl += g * wp.cross(dv, dx)
         return acc
 
-    loop = neighbour_loop(density_pair, Particles, Params, DensitySelf, DensitySums, T)
+    loop = neighbour_loop(density_pair, Particles, Params, DensitySelf, DensitySums, T, iterator)
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
     def summation_density(offset: int, nb: Neighbours, p: Particles, params: Params,
@@ -196,7 +197,7 @@ def max_kernel(T):
 
 @functools.cache
 def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: bool,
-                 conduction: bool):
+                 conduction: bool, iterator: str = "grid"):
     """Kernel: accelerations, du/dt and signal velocities (gather over j; see the module)."""
     V, M = vector_type(T), matrix_type(T)
     sm = smoothing(kind, dim, T)
@@ -265,7 +266,7 @@ def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: b
                                                     dw_mean)
         return acc
 
-    loop = neighbour_loop(force_pair, Particles, Params, ForceSelf, ForceSums, T)
+    loop = neighbour_loop(force_pair, Particles, Params, ForceSelf, ForceSums, T, iterator)
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
     def gas_forces(offset: int, nb: Neighbours, p: Particles, params: Params):

@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from ...config import SmoothingKind, param
+from ...config import NeighbourMode, SmoothingKind, param
 
 #: default eta per smoothing function (h = eta (m/rho)^(1/d): the neighbour target)
 DEFAULT_ETA = {SmoothingKind.CUBIC_SPLINE: 1.2, SmoothingKind.WENDLAND_C2: 1.3,
@@ -38,14 +38,26 @@ class GasNumerics:
     h_tolerance: float = param(1e-5, "relative tolerance of the smoothing-length iteration",
                                gt=0.0, lt=0.1)
     h_max_iterations: int = param(30, "passes allowed to the smoothing-length iteration", ge=1)
+    neighbours: NeighbourMode | None = param(
+        None, "neighbour search: grid (every step) or list (a full Verlet list with a skin, "
+        "reused over steps while h and the positions stay within it); auto: list in 2-D and "
+        "3-D, grid in 1-D (a few neighbours, and a list rebuilt nearly every step)")
+    skin: float = param(0.4, "the Verlet list's skin, in units of h: half for h to grow, half "
+                        "for the particles to move", gt=0.0, le=2.0)
 
     def resolved_eta(self) -> float:
         return DEFAULT_ETA[self.smoothing] if self.eta is None else self.eta
+
+    def resolved_neighbours(self, dim: int) -> NeighbourMode:
+        if self.neighbours is not None:
+            return self.neighbours
+        return NeighbourMode.GRID if dim == 1 else NeighbourMode.LIST
 
     def gas_physics(self, dim: int, gamma: float) -> GasPhysics:
         """The physics of a scene with these numerics (its own parameters left out)."""
         numerics = {f.name: getattr(self, f.name) for f in dataclasses.fields(GasNumerics)}
         numerics["eta"] = self.resolved_eta()
+        numerics["neighbours"] = self.resolved_neighbours(dim)
         return GasPhysics(dim=dim, gamma=gamma, **numerics)
 
 

@@ -21,7 +21,12 @@ FIELDS = (
     scalar("curl_v", "|curl v|"),
     Field("grad_v", Element.MATRIX, "velocity gradient dv^a/dx^b (reconstructed viscosity only)"),
     scalar("v_signal", "largest signal velocity over the neighbours (Courant)", restart=True),
-    scalar("h_reach", "largest h_j of any j whose support holds i"),
+    scalar("h_reach", "largest h_j of any j whose support holds i", restart=True),
+    vector("x_build", "positions at the last neighbour-list build (a Verlet list only; a restart "
+           "rebuilds its list there, so that it decides its rebuilds as the run did)",
+           restart=True),
+    scalar("h_build", "max(h, h_reach) at the last neighbour-list build (a Verlet list only: "
+           "the reach of the particle's row)", restart=True),
     Field("h_iterations", Element.INT, "Newton passes of the last density evaluation (-1: "
           "failed)"),
     Field("owned", Element.INT, "1 where this rank owns the particle, 0 for a ghost (a copy of "

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...kernels.smoothing import SUPPORT
 from ...particles import InitialConditions, Model
 from ..base import Conservation, Scheme
 from ..stages import FindNeighbours
@@ -24,10 +25,14 @@ class GasScheme(Scheme):
     criteria = CRITERIA
 
     def __init__(self, physics: GasPhysics, model: Model):
-        grid = FindNeighbours(model, physics.smoothing)
+        mode = physics.resolved_neighbours(physics.dim).value
+        grid = FindNeighbours(model, physics.smoothing, mode, radius=SUPPORT[physics.smoothing],
+                              skin=physics.skin, rows="full")
         density = AdaptiveSummationDensity(model, physics, grid)
         stages = (grid, density, IdealGasEOS(model, physics), GasForces(model, physics, grid))
         empty = frozenset() if physics.reconstruct else frozenset({"grad_v"})
+        if mode != "list":
+            empty |= {"x_build", "h_build"}
         super().__init__(physics, model, stages, empty)
         density.failed = self.newton_failed
 

@@ -25,7 +25,8 @@ class AdaptiveSummationDensity:
     def __init__(self, model: Model, physics: GasPhysics, neighbours: FindNeighbours):
         self.model, self.physics, self.search = model, physics, neighbours.search
         self.kernel = density_kernel(physics.smoothing, model.dim, model.scalar,
-                                     gradient=physics.reconstruct)
+                                     gradient=physics.reconstruct,
+                                     iterator=self.search.iterator)
         self.combine = max_kernel(model.scalar)
         self.kernels = (self.kernel, self.combine)
         self.failed = wp.zeros(1, dtype=int, device=model.device)  # the scheme's flag replaces it
@@ -101,7 +102,8 @@ class GasForces:
     def __init__(self, model: Model, physics: GasPhysics, neighbours: FindNeighbours):
         self.model, self.physics, self.search = model, physics, neighbours.search
         self.kernel = force_kernel(physics.smoothing, model.dim, model.scalar, physics.balsara,
-                                   physics.reconstruct, physics.conduction > 0.0)
+                                   physics.reconstruct, physics.conduction > 0.0,
+                                   self.search.iterator)
         self.kernels = (self.kernel,)
         T = model.scalar
         p = force_struct(T)()

@@ -48,9 +48,6 @@ def report_functions(T):
         acc.h_sum += w * h
         acc.criteria[1] = wp.min(acc.criteria[1], h / wp.length(wp.vec3d(p.accel[i])))
         acc.criteria[2] = wp.max(acc.criteria[2], wp.length(wp.vec3d(p.v[i])))
-        if p.x_build.shape[0] > 0:
-            acc.displacement = wp.max(acc.displacement,
-                                      wp.length(wp.vec3d(p.x[i]) - wp.vec3d(p.x_build[i])))
         return acc
 
     @wp.func

@@ -1,0 +1,202 @@
+"""The gas scheme's full Verlet list against the grid (issue 16): the density and force passes
+give the grid's results to round-off over a list; after the particles moved within half the
+skin; for rows past their reach (h grew) or beyond the capacity, which read the grid; a row
+holds every particle within its reach and skin, in the order of its cells."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import warp as wp
+
+from warpsph.config import NeighbourMode
+from warpsph.step_report import StepReport
+
+from ..device import DEVICE
+from .test_density import disordered_particles, gas, physics
+
+STAGES = ("neighbours", "density", "eos", "forces")
+OUTPUTS = ("h", "rho", "omega", "div_v", "curl_v", "h_reach", "pressure", "accel", "du_dt",
+           "v_signal")
+
+
+def converged(dim, mode, n=300, seed=11, **changes):
+    """Disordered particles with h converged once (the grid's or the list's: the passes start
+    from where a run's step would), the list then built again over them; the scheme and
+    particles."""
+    x, v, m, h = disordered_particles(n, dim, seed)
+    scheme, p = gas(x, v, m, h, physics(dim, neighbours=NeighbourMode(mode), **changes))
+    for name in STAGES:
+        scheme.stage(name)(p)
+    search = scheme.neighbours
+    search.invalidate()
+    if search.mode == "list":  # the rows of converged h, and room for them (a run's report
+        scheme.stage("neighbours")(p)  # asks for it when the rows outgrow the capacity)
+        search.reserve(int(search.struct.start.numpy()[-1]))  # (taken at the next build)
+        search.invalidate()
+    search.struct.missed.zero_()
+    return scheme, p
+
+
+def passes(scheme, p, stages=STAGES):
+    for name in stages:
+        scheme.stage(name)(p)
+    return {name: getattr(p, name).numpy().copy() for name in OUTPUTS}
+
+
+def assert_same(a, b):
+    """The same sums in another order: float64 round-off."""
+    for name in OUTPUTS:
+        scale = np.abs(a[name]).max()
+        np.testing.assert_allclose(b[name], a[name], rtol=1e-10, atol=1e-12 * scale,
+                                   err_msg=name)
+
+
+def rows_of(nb, n):
+    """Copies of the rows (on the CPU, .numpy() is a view of the device's memory)."""
+    start, count, index = (a.numpy().copy() for a in (nb.start, nb.count, nb.index))
+    return [index[start[i]:start[i] + count[i]] for i in range(n)]
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_a_full_list_gives_the_grids_density_and_forces(dim):
+    grid = passes(*converged(dim, "grid"))
+    scheme, p = converged(dim, "list")
+    listed = passes(scheme, p)
+    search = scheme.neighbours
+    assert search.full and search.builds == 3
+    assert 0 < search.struct.start.numpy()[-1] <= search.struct.capacity  # every row listed
+    assert search.struct.missed.numpy()[0] == 0  # no pass reached past its row
+    assert_same(grid, listed)
+    assert np.abs(grid["accel"]).max() > 0 and np.abs(grid["div_v"]).max() > 0
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_row_holds_every_particle_within_its_reach_and_skin_in_its_cells_order(dim):
+    """Row i: every j (i too) with |x_i - x_j| < reach_i + skin, reach_i = (support + skin/2)
+    max(h_i, h_reach_i), in the order of the build's cells (x slowest, then y, then z; within
+    a cell by index), and nothing else."""
+    scheme, p = converged(dim, "list")
+    scheme.stage("neighbours")(p)
+    search, nb = scheme.neighbours, scheme.neighbours.struct
+    x, h, h_reach = p.x.numpy(), p.h.numpy(), p.h_reach.numpy()
+    H = np.maximum(h, h_reach)
+    np.testing.assert_array_equal(p.h_build.numpy(), H)
+    reach = (search.radius + 0.5 * search.skin_h) * H
+    np.testing.assert_allclose(nb.reach.numpy(), reach, rtol=1e-7)
+    # the skin's length: from the smallest h of the first build (the initial conditions')
+    h0 = disordered_particles(300, dim, 11)[3]
+    assert search.skin == pytest.approx(0.5 * search.skin_h * h0.min())
+    cells = search.bins[0].struct
+    width, first = float(cells.width), np.array(cells.first)
+    cell = np.clip(np.floor(x / width).astype(int) - first, 0, np.array(cells.dims) - 1)
+    key = np.ravel_multi_index(cell.T, tuple(cells.dims))
+    d = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=-1)
+    for i, row in enumerate(rows_of(nb, len(h))):
+        expected = np.flatnonzero(d[i] < reach[i] + search.skin)
+        expected = expected[np.lexsort((expected, key[expected]))]
+        np.testing.assert_array_equal(row, expected, err_msg=f"row {i}")
+
+
+def test_a_full_list_holds_while_the_particles_moved_less_than_half_the_skin():
+    """Built, then every particle moved by 0.49 skin in a random direction: the force pass
+    (h as it was: no row past its reach) and the density pass (h adapts: a row whose h grew
+    past its reach reads the grid) over the old list give the grid's results at the new
+    positions."""
+    results, skin = {}, None
+    for mode in ("list", "grid"):
+        scheme, p = converged(3, mode)
+        scheme.stage("neighbours")(p)  # the list of these positions
+        if mode == "list":
+            search = scheme.neighbours
+            skin = search.skin
+        step = np.random.default_rng(4).normal(size=(p.x.shape[0], 3))
+        step *= 0.49 * skin / np.linalg.norm(step, axis=1, keepdims=True)
+        p.x.assign(p.x.numpy() + step)
+        if mode == "grid":
+            scheme.stage("neighbours")(p)
+        results[mode] = {"forces": passes(scheme, p, ("eos", "forces")),
+                         "missed": int(scheme.neighbours.struct.missed.numpy()[0]),
+                         "density": passes(scheme, p, ("density", "eos", "forces"))}
+    assert search.builds == 3  # the old list served
+    assert results["list"]["missed"] == 0
+    assert_same(results["grid"]["forces"], results["list"]["forces"])
+    assert_same(results["grid"]["density"], results["list"]["density"])
+    assert not search.due(0.49 * search.skin, 0.0, 0.0)
+    assert search.due(0.5 * search.skin, 0.0, 0.0)
+
+
+def test_rows_past_their_reach_or_beyond_the_capacity_scan_the_cells_bit_for_bit():
+    """Rows whose pass radius exceeds their reach (h grew) scan the build's cells, and say so
+    (the step report makes the next step rebuild); rows beyond the capacity too, without
+    saying (the report sees the rows' total). Both visit the row's candidates in the row's
+    order: the same sums bit for bit, so a rank's capacity or a late rebuild changes nothing."""
+    scheme, p = converged(3, "list")
+    scheme.stage("neighbours")(p)
+    h = p.h.numpy().copy()  # where the density iteration starts
+    listed = passes(scheme, p, STAGES[1:])
+    nb = scheme.neighbours.struct
+    assert nb.missed.numpy()[0] == 0
+    p.h.assign(h)
+    reach = nb.reach.numpy()
+    reach[::2] *= 0.5  # every other row reaches half as far as its passes
+    nb.reach.assign(reach)
+    halved = passes(scheme, p, STAGES[1:])
+    assert nb.missed.numpy()[0] == 1
+    for name in OUTPUTS:
+        np.testing.assert_array_equal(halved[name], listed[name], err_msg=name)
+    grid = passes(*converged(3, "grid"))
+    assert_same(grid, listed)
+    scheme, p = converged(3, "list")
+    search = scheme.neighbours
+    search._replace(index=wp.zeros(500, dtype=wp.int32, device=DEVICE), capacity=500)
+    scheme.stage("neighbours")(p)
+    p.h.assign(h)
+    small = passes(scheme, p, STAGES[1:])
+    assert (search.struct.start.numpy()[1:] > 500).mean() > 0.9  # most rows past it
+    assert search.struct.missed.numpy()[0] == 0
+    for name in OUTPUTS:
+        np.testing.assert_array_equal(small[name], listed[name], err_msg=name)
+
+
+def test_a_miss_or_a_move_past_half_the_skin_rebuilds_the_list():
+    scheme, p = converged(2, "list")
+    search = scheme.neighbours
+    scheme.stage("neighbours")(p)
+    report = scheme_summary(scheme, p)
+    assert not search.rebuild_due(report)
+    assert search.rebuild_due(dataclasses.replace(report, list_missed=True))
+    assert search.rebuild_due(dataclasses.replace(report, displacement=0.5 * search.skin))
+    search.after_step(dataclasses.replace(report, list_missed=True), False, False)
+    assert search.stale
+
+
+def scheme_summary(scheme, p):
+    """The step report of the particles as they are."""
+    report = StepReport(scheme)
+    report.set_clock(0.0, 1.0)
+    report.reduce(p)
+    return report.read()
+
+
+def test_a_row_uses_its_room_but_the_last_place_which_is_the_fills_scratch():
+    """Rooms of exactly count + 1 places hold every row whole (the fill writes each candidate,
+    inside or not, at the next free place: a row that had exactly filled its room lost its
+    last neighbour to the candidates after it); rooms of count places overflow, and say so."""
+    scheme, p = converged(3, "list")
+    scheme.stage("neighbours")(p)
+    search, nb = scheme.neighbours, scheme.neighbours.struct
+    expected = rows_of(nb, len(p.h.numpy()))
+    count = nb.count.numpy()
+    T = scheme.model.scalar
+    growth = T(search.radius + 0.5 * search.skin_h)
+    for extra, overflow in ((1, 0), (0, 1)):
+        nb.start.assign(np.r_[0, np.cumsum(count + extra)].astype(np.int32))
+        search.flags.zero_()
+        wp.launch(search.fill_kernel, len(count), [0, nb, search.bins[0].struct, p.x, p.h,
+                                                   p.h_reach, p.h_build, 1, growth,
+                                                   nb.capacity, search.flags, 0], device=DEVICE)
+        assert search.flags.numpy()[0] == overflow
+        if not overflow:
+            for row, want in zip(rows_of(nb, len(count)), expected):
+                np.testing.assert_array_equal(row, want)
