@@ -196,15 +196,72 @@ def max_kernel(T):
 
 
 @functools.cache
+def force_structs(T):
+    """``(ForceView, ForcePass)``: what the force pass reads of a neighbour, side by side in one
+    struct (one address per neighbour instead of eight, and P / (Omega rho^2) and the kernel's
+    normalisation computed once per particle instead of once per pair), and the pass's
+    arguments: the views and the particles (the fields only some modes read, and the rates it
+    writes)."""
+    V = vector_type(T)
+
+    @wp.struct
+    class ForceView:
+        x: V
+        v: V  # the predicted velocity
+        h: T
+        inv_h: T
+        dw_norm: T  # dW/dr(h) = dw_norm f'(r / h)
+        rho: T
+        c: T
+        a: T  # P / (Omega rho^2)
+        m: T
+
+    @wp.struct
+    class ForcePass:
+        view: wp.array(dtype=ForceView)
+        p: gas_particles(T)
+
+    return ForceView, ForcePass
+
+
+@functools.cache
+def force_view_kernel(kind: SmoothingKind, dim: int, T):
+    """Kernel: each particle's :func:`force_structs` view, from the fields the density pass, the
+    EOS and the leapfrog's prediction wrote."""
+    norm = smoothing(kind, dim, T).norm
+    ForceView, ForcePass = force_structs(T)
+
+    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
+    def force_view(offset: int, q: ForcePass):
+        i = wp.tid() + offset
+        p = q.p
+        o = ForceView()
+        o.x = p.x[i]
+        o.v = p.v_pred[i]
+        o.h = p.h[i]
+        o.inv_h = T(1.0) / o.h
+        o.dw_norm = norm(o.inv_h) * o.inv_h
+        o.rho = p.rho[i]
+        o.c = p.sound_speed[i]
+        o.a = p.pressure[i] / (p.omega[i] * o.rho * o.rho)
+        o.m = p.m[i]
+        q.view[i] = o
+
+    return force_view
+
+
+@functools.cache
 def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: bool,
                  conduction: bool, iterator: str = "grid"):
-    """Kernel: accelerations, du/dt and signal velocities (gather over j; see the module)."""
+    """Kernel: accelerations, du/dt and signal velocities (gather over j, over the views of
+    :func:`force_view_kernel`; see the module)."""
     V, M = vector_type(T), matrix_type(T)
     sm = smoothing(kind, dim, T)
-    dshape, norm = sm.df, sm.norm
+    dshape = sm.df
     support = T(sm.support)
     zero, half = T(0.0), T(0.5)
-    Particles, Params = gas_particles(T), force_struct(T)
+    _, Particles = force_structs(T)
+    Params = force_struct(T)
     shared, gas = shared_terms(T), gas_terms(T)
 
     @wp.struct
@@ -229,20 +286,21 @@ def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: b
         v_signal: T
 
     @wp.func
-    def force_pair(p: Particles, params: Params, me: ForceSelf, j: int, dx: V, r2: T,
+    def force_pair(q: Particles, params: Params, me: ForceSelf, j: int, dx: V, r2: T,
                    acc: ForceSums) -> ForceSums:
-        hj = p.h[j]
+        o = q.view[j]
+        p = q.p
+        hj = o.h
         r_max = support * wp.max(me.h, hj)
-        if r2 > zero and r2 < r_max * r_max:  # no loads or root beyond every support
+        if r2 > zero and r2 < r_max * r_max:  # no root beyond every support
             r = wp.sqrt(r2)
-            inv_hj = T(1.0) / hj
-            rho_j = p.rho[j]
-            cj = p.sound_speed[j]
-            a_j = p.pressure[j] / (p.omega[j] * rho_j * rho_j)
+            rho_j = o.rho
+            cj = o.c
+            a_j = o.a
             dwi = me.dw_norm * dshape(r * me.inv_h)
-            dwj = norm(inv_hj) * inv_hj * dshape(r * inv_hj)
+            dwj = o.dw_norm * dshape(r * o.inv_h)
             dw_mean = half * (dwi + dwj)
-            dv = me.v - p.v_pred[j]
+            dv = me.v - o.v
             vr = wp.dot(dv, dx)
             vr_visc = vr  # v_ij . x_ij, or its value reconstructed at the midpoint
             if wp.static(reconstruct):
@@ -256,7 +314,7 @@ def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: b
                 if wp.static(balsara):
                     visc = visc * half * (me.f + gas.balsara_factor(p.div_v[j], p.curl_v[j], cj, hj))
             acc.v_signal = wp.max(acc.v_signal, shared.signal_velocity(me.c, cj, vr, r))
-            mj = p.m[j]
+            mj = o.m
             s = gas.grad_h_pressure(me.a, a_j, dwi, dwj) + visc * dw_mean
             acc.accel -= dx * (mj * s / r)
             acc.du_pressure += mj * dwi * vr / r
@@ -266,21 +324,28 @@ def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: b
                                                     dw_mean)
         return acc
 
-    loop = neighbour_loop(force_pair, Particles, Params, ForceSelf, ForceSums, T, iterator)
+    @wp.func
+    def position(q: Particles, j: int) -> V:
+        return q.view[j].x
+
+    loop = neighbour_loop(force_pair, Particles, Params, ForceSelf, ForceSums, T, iterator,
+                          position)
 
     @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
-    def gas_forces(offset: int, nb: Neighbours, p: Particles, params: Params):
+    def gas_forces(offset: int, nb: Neighbours, q: Particles, params: Params):
         i = wp.tid() + offset
+        p = q.p
         if is_ghost(p.owned, i):
             return
+        o = q.view[i]
         me = ForceSelf()
-        me.v = p.v_pred[i]
-        me.h = p.h[i]
-        me.inv_h = T(1.0) / me.h
-        me.dw_norm = norm(me.inv_h) * me.inv_h
-        me.rho = p.rho[i]
-        me.c = p.sound_speed[i]
-        me.a = p.pressure[i] / (p.omega[i] * me.rho * me.rho)
+        me.v = o.v
+        me.h = o.h
+        me.inv_h = o.inv_h
+        me.dw_norm = o.dw_norm
+        me.rho = o.rho
+        me.c = o.c
+        me.a = o.a
         me.f = T(1.0)
         if wp.static(balsara):
             me.f = gas.balsara_factor(p.div_v[i], p.curl_v[i], me.c, me.h)
@@ -290,7 +355,7 @@ def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: b
             me.grad = p.grad_v[i]
         sums = ForceSums()
         sums.v_signal = me.c + me.c
-        sums = loop(nb, p, params, me, i, p.x[i], support * p.h_reach[i], sums)
+        sums = loop(nb, q, params, me, i, o.x, support * p.h_reach[i], sums)
         du = me.a * sums.du_pressure + half * sums.du_viscous
         if wp.static(conduction):
             du = du + params.alpha_u * sums.du_conduction

@@ -9,8 +9,9 @@ from ...errors import SimulationError
 from ...launch import PerWorker
 from ...particles import Model
 from ..stages import FindNeighbours
+from ...launch import STREAMING_CHUNK
 from .kernels import (density_kernel, density_struct, eos_kernel, force_kernel, force_struct,
-                      max_kernel)
+                      force_structs, force_view_kernel, max_kernel)
 from .parameters import GasPhysics
 
 
@@ -104,7 +105,13 @@ class GasForces:
         self.kernel = force_kernel(physics.smoothing, model.dim, model.scalar, physics.balsara,
                                    physics.reconstruct, physics.conduction > 0.0,
                                    self.search.iterator)
-        self.kernels = (self.kernel,)
+        self.view_kernel = force_view_kernel(physics.smoothing, model.dim, model.scalar)
+        self.kernels = (self.kernel, self.view_kernel)
+        View, self.Pass = force_structs(model.scalar)
+        #: each particle's view, allocated here (on CUDA a restart's first step may be a
+        #: graph's capture)
+        self.view = wp.empty(model.n, dtype=View, device=model.device)
+        self._arrays = None  # (the particles' struct, the pass's ForcePass)
         T = model.scalar
         p = force_struct(T)()
         p.alpha, p.beta, p.epsilon = T(physics.alpha), T(physics.beta), T(0.01)
@@ -124,5 +131,21 @@ class GasForces:
         return (f"symmetric pressure force with grad-h terms, Monaghan viscosity alpha = "
                 f"{ph.alpha:g}, beta = {ph.beta:g}{switch}, energy equation du/dt{heat}")
 
+    @property
+    def bytes_per_particle(self) -> int:
+        """The particles' views (:func:`force_structs`)."""
+        return wp.types.type_size_in_bytes(self.view.dtype)
+
+    def arrays(self, p):
+        """The pass's ForcePass over the particles ``p``: one struct object for them, so that
+        the recorded launches replay."""
+        if self._arrays is None or self._arrays[0] is not p:
+            q = self.Pass()
+            q.view, q.p = self.view, p
+            self._arrays = (p, q)
+        return self._arrays[1]
+
     def __call__(self, p) -> None:
-        self.model.launch(self.kernel, self.model.n, [self.search.struct, p, self.params])
+        q = self.arrays(p)
+        self.model.launch(self.view_kernel, self.model.n, [q], min_chunk=STREAMING_CHUNK)
+        self.model.launch(self.kernel, self.model.n, [self.search.struct, q, self.params])
