@@ -388,28 +388,7 @@ class NeighbourSearch:
             launch(self.fill_kernel, self.n, [self.struct, moving, fixed, x, radius, capacity,
                                               self.flags, again], split=not again, site=site)
 
-        def reserve(again: int = 0) -> None:
-            launch(self.reserve_kernel, self.n, [self.struct.count, self.counts, self.flags,
-                                                 again], min_chunk=STREAMING_CHUNK,
-                   site=str(again))
-            wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)
-
-        if not self.counted:
-            fill(0, site="count")  # counts only
-            self.count_passes += 1
-        reserve()
-        if self.struct.capacity == 0:  # the first build: its size, read once
-            self.reserve(int(self.struct.start.numpy()[self.n]))
-        fill(self.struct.capacity)
-        # where a row outgrew its room, room for the counts just taken, and a second fill
-        # (without one, the scan gives the same starts and the fill returns at once)
-        reserve(again=1)
-        fill(self.struct.capacity, again=1, site="again")
-        self.counted = True
-        if not self.resuming:
-            wp.copy(p.x_build, p.x)  # the particles' field, for the step report's displacement
-        self.stale = self.resuming = False
-        self.builds += 1
+        self._fill_rows(fill, p, launch)
 
     def _build_full(self, p, launch) -> None:
         """A full list's build (over x_build and h_build when resuming): the grid, rows
@@ -442,6 +421,14 @@ class NeighbourSearch:
                                               p.h_build, keep, growth, capacity, self.flags,
                                               again], split=not again, site=site)
 
+        self._fill_rows(fill, p, launch)
+
+    def _fill_rows(self, fill, p, launch) -> None:
+        """A build's rows: reserved from the last counts (a first build counts them first,
+        with a ``fill`` into no room), filled, and where a row outgrew its room, reserved from
+        the counts just taken and filled again (without one, the scan gives the same starts
+        and the fill returns at once); then x_build, where the step report measures the
+        displacement from."""
         def reserve(again: int = 0) -> None:
             launch(self.reserve_kernel, self.n, [self.struct.count, self.counts, self.flags,
                                                  again], min_chunk=STREAMING_CHUNK,
@@ -449,10 +436,10 @@ class NeighbourSearch:
             wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)
 
         if not self.counted:
-            fill(0, site="count")
+            fill(0, site="count")  # counts only
             self.count_passes += 1
         reserve()
-        if self.struct.capacity == 0:
+        if self.struct.capacity == 0:  # the first build: its size, read once
             self.reserve(int(self.struct.start.numpy()[self.n]))
         fill(self.struct.capacity)
         reserve(again=1)

@@ -161,6 +161,13 @@ def list_kernels(T):
         room[i] = counts[i] + counts[i] // 4 + 4
 
     @wp.func
+    def places(nb: Neighbours, i: int, capacity: int) -> int:
+        """The places reserved for row i (none where they lie beyond ``capacity``)."""
+        if nb.start[i + 1] <= capacity:
+            return nb.start[i + 1] - nb.start[i]
+        return 0
+
+    @wp.func
     def run(nb: Neighbours, cells: Cells, xi: V, rank_i: wp.int64, radius2: T, begin: int,
             end: int, first: int, room: int, c: int) -> int:
         """Row i's candidates among the binned particles [begin, end) ranked above ``rank_i``
@@ -203,9 +210,7 @@ def list_kernels(T):
         if again != 0 and flags[0] == 0:
             return
         first = nb.start[i]
-        room = int(0)
-        if nb.start[i + 1] <= capacity:
-            room = nb.start[i + 1] - first
+        room = places(nb, i, capacity)
         xi = x[i]
         radius2 = radius * radius
         ci = cell_of(moving, xi)
@@ -248,10 +253,8 @@ def list_kernels(T):
         if again != 0 and flags[0] == 0:
             return
         first = nb.start[i]
-        places = int(0)
-        if nb.start[i + 1] <= capacity:
-            places = nb.start[i + 1] - first
-        room = wp.max(places - 1, 0)
+        reserved = places(nb, i, capacity)
+        room = wp.max(reserved - 1, 0)
         xi = x[i]
         if keep == 0:
             h_build[i] = wp.max(h[i], h_reach[i])
@@ -274,7 +277,7 @@ def list_kernels(T):
             while cy <= upper[1]:
                 k = cells.start[linear(cells, cx, cy, lower[2])]
                 end = cells.start[linear(cells, cx, cy + rows - 1, upper[2]) + 1]
-                if places > 0:
+                if reserved > 0:
                     # without a branch: each candidate is written at the row's next free
                     # place (the scratch, once full), and counts if inside (a test that fails
                     # a quarter of the time, mispredicted, was half the build's time)
@@ -293,7 +296,7 @@ def list_kernels(T):
             cx += 1
         nb.count[i] = c
         nb.reach[i] = wp.float32(reach)
-        if c > room and places > 0 and again == 0:
+        if c > room and reserved > 0 and again == 0:
             flags[0] = 1
 
     return SimpleNamespace(slabs=slabs, reserve=reserve, fill=fill, fill_full=fill_full,

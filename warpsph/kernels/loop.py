@@ -113,13 +113,11 @@ def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid", 
     point = vector_maps(T, length).widen  # x_i as the hash grid's vec3
 
     @wp.func
-    def row(nb: Neighbours, p: Particles, params: Params, me: Me, i: int, xi: W, radius2: T,
-            acc: Acc) -> Acc:
-        """``pair`` folded over the candidates of i's row inside the radius."""
-        k = nb.start[i]
-        stop = k + nb.count[i]
+    def over(p: Particles, params: Params, me: Me, xi: W, radius2: T,
+             index: wp.array(dtype=wp.int32), k: int, stop: int, acc: Acc) -> Acc:
+        """``pair`` folded over the candidates ``index[k:stop]`` inside the radius."""
         while k < stop:  # (a while loop: range's test of the step's sign, 5 % here)
-            j = non_negative(nb.index[k])
+            j = non_negative(index[non_negative(k)])
             k += 1
             dx = xi - position(p, j)
             r2 = wp.dot(dx, dx)
@@ -127,6 +125,13 @@ def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid", 
                 continue
             acc = pair(p, params, me, j, dx, r2, acc)
         return acc
+
+    @wp.func
+    def row(nb: Neighbours, p: Particles, params: Params, me: Me, i: int, xi: W, radius2: T,
+            acc: Acc) -> Acc:
+        """``pair`` folded over the candidates of i's row inside the radius."""
+        first = nb.start[i]
+        return over(p, params, me, xi, radius2, nb.index, first, first + nb.count[i], acc)
 
     @wp.func
     def cell(nb: Neighbours, x: T, k: int) -> int:
@@ -152,17 +157,10 @@ def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid", 
         while cx <= upper[0]:
             cy = lower[1]
             while cy <= upper[1]:
-                k = nb.cell_start[(cx * nb.cell_dims[1] + cy) * nb.cell_dims[2] + lower[2]]
+                begin = nb.cell_start[(cx * nb.cell_dims[1] + cy) * nb.cell_dims[2] + lower[2]]
                 end = nb.cell_start[(cx * nb.cell_dims[1] + cy + rows - 1) * nb.cell_dims[2]
                                     + upper[2] + 1]
-                while k < end:
-                    j = non_negative(nb.cell_index[non_negative(k)])
-                    k += 1
-                    dx = xi - position(p, j)
-                    r2 = wp.dot(dx, dx)
-                    if r2 >= radius2:
-                        continue
-                    acc = pair(p, params, me, j, dx, r2, acc)
+                acc = over(p, params, me, xi, radius2, nb.cell_index, begin, end, acc)
                 cy += rows
             cx += 1
         return acc

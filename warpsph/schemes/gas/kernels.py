@@ -260,19 +260,13 @@ def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: b
     dshape = sm.df
     support = T(sm.support)
     zero, half = T(0.0), T(0.5)
-    _, Particles = force_structs(T)
+    ForceView, Particles = force_structs(T)
     Params = force_struct(T)
     shared, gas = shared_terms(T), gas_terms(T)
 
     @wp.struct
     class ForceSelf:
-        v: V
-        h: T
-        inv_h: T
-        dw_norm: T  # dW/dr(h_i) = dw_norm f'(r / h_i)
-        rho: T
-        c: T
-        a: T  # P_i / (Omega_i rho_i^2)
+        o: ForceView  # particle i's own view
         f: T  # Balsara factor
         u: T
         grad: M
@@ -290,38 +284,39 @@ def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: b
                    acc: ForceSums) -> ForceSums:
         o = q.view[j]
         p = q.p
+        me_ = me.o
         hj = o.h
-        r_max = support * wp.max(me.h, hj)
+        r_max = support * wp.max(me_.h, hj)
         if r2 > zero and r2 < r_max * r_max:  # no root beyond every support
             r = wp.sqrt(r2)
             rho_j = o.rho
             cj = o.c
             a_j = o.a
-            dwi = me.dw_norm * dshape(r * me.inv_h)
+            dwi = me_.dw_norm * dshape(r * me_.inv_h)
             dwj = o.dw_norm * dshape(r * o.inv_h)
             dw_mean = half * (dwi + dwj)
-            dv = me.v - o.v
+            dv = me_.v - o.v
             vr = wp.dot(dv, dx)
             vr_visc = vr  # v_ij . x_ij, or its value reconstructed at the midpoint
             if wp.static(reconstruct):
-                vr_visc = gas.reconstructed_vr(dv, dx, me.grad, p.grad_v[j], r, wp.max(me.h, hj),
-                                               params.eta_crit)
+                vr_visc = gas.reconstructed_vr(dv, dx, me.grad, p.grad_v[j], r,
+                                               wp.max(me_.h, hj), params.eta_crit)
             visc = zero
             if vr < zero and vr_visc < zero:
-                mu = shared.monaghan_mu(vr_visc, r, half * (me.h + hj), params.epsilon)
-                visc = shared.monaghan_viscosity(mu, me.c, cj, me.rho, rho_j, params.alpha,
+                mu = shared.monaghan_mu(vr_visc, r, half * (me_.h + hj), params.epsilon)
+                visc = shared.monaghan_viscosity(mu, me_.c, cj, me_.rho, rho_j, params.alpha,
                                                  params.beta)
                 if wp.static(balsara):
                     visc = visc * half * (me.f + gas.balsara_factor(p.div_v[j], p.curl_v[j], cj, hj))
-            acc.v_signal = wp.max(acc.v_signal, shared.signal_velocity(me.c, cj, vr, r))
+            acc.v_signal = wp.max(acc.v_signal, shared.signal_velocity(me_.c, cj, vr, r))
             mj = o.m
-            s = gas.grad_h_pressure(me.a, a_j, dwi, dwj) + visc * dw_mean
+            s = gas.grad_h_pressure(me_.a, a_j, dwi, dwj) + visc * dw_mean
             acc.accel -= dx * (mj * s / r)
             acc.du_pressure += mj * dwi * vr / r
             acc.du_viscous += mj * visc * dw_mean * vr / r
             if wp.static(conduction):
-                acc.du_conduction += gas.conduction(mj, vr, r, me.u, p.u_pred[j], me.rho, rho_j,
-                                                    dw_mean)
+                acc.du_conduction += gas.conduction(mj, vr, r, me.u, p.u_pred[j], me_.rho,
+                                                    rho_j, dw_mean)
         return acc
 
     @wp.func
@@ -339,24 +334,18 @@ def force_kernel(kind: SmoothingKind, dim: int, T, balsara: bool, reconstruct: b
             return
         o = q.view[i]
         me = ForceSelf()
-        me.v = o.v
-        me.h = o.h
-        me.inv_h = o.inv_h
-        me.dw_norm = o.dw_norm
-        me.rho = o.rho
-        me.c = o.c
-        me.a = o.a
+        me.o = o
         me.f = T(1.0)
         if wp.static(balsara):
-            me.f = gas.balsara_factor(p.div_v[i], p.curl_v[i], me.c, me.h)
+            me.f = gas.balsara_factor(p.div_v[i], p.curl_v[i], o.c, o.h)
         if wp.static(conduction):
             me.u = p.u_pred[i]
         if wp.static(reconstruct):
             me.grad = p.grad_v[i]
         sums = ForceSums()
-        sums.v_signal = me.c + me.c
+        sums.v_signal = o.c + o.c
         sums = loop(nb, q, params, me, i, o.x, support * p.h_reach[i], sums)
-        du = me.a * sums.du_pressure + half * sums.du_viscous
+        du = o.a * sums.du_pressure + half * sums.du_viscous
         if wp.static(conduction):
             du = du + params.alpha_u * sums.du_conduction
         p.accel[i] = sums.accel
