@@ -168,34 +168,40 @@ def list_kernels(T):
         return 0
 
     @wp.func
-    def run(nb: Neighbours, cells: Cells, xi: V, rank_i: wp.int64, radius2: T, begin: int,
-            end: int, first: int, room: int, c: int) -> int:
-        """Row i's candidates among the binned particles [begin, end) ranked above ``rank_i``
-        (later in (slab, id) order; ``lowest``: all), written from ``first + c`` while they
-        fit ``room``; the count so far."""
-        for k in range(begin, end):
-            dx = xi - cells.x[k]
-            if wp.dot(dx, dx) < radius2:
-                if cells.rank[k] > rank_i:
-                    if c < room:
-                        nb.index[first + c] = cells.index[k]
-                    c += 1
-        return c
-
-    @wp.func
     def scan(nb: Neighbours, cells: Cells, xi: V, rank_i: wp.int64, radius2: T,
              lower: wp.vec3i, upper: wp.vec3i, first: int, room: int, c: int) -> int:
-        """:func:`run` over the cells [lower, upper]: each column of z cells one contiguous
-        run of the binned particles; with one z cell (2-D), each column of y cells."""
+        """Row i's candidates among the binned particles in the cells [lower, upper] (each
+        column of z cells one contiguous run of them; with one z cell, 2-D, each column of y
+        cells) within the radius and ranked above ``rank_i`` (later in (slab, id) order;
+        ``lowest``: all), written from ``first + c``; the count so far. Without a branch: each
+        candidate is written at the row's next free place, inside or not, and counts if
+        inside, so a room of ``room`` places holds ``room - 1`` (the last is the scratch;
+        none: counts only); the test that the branch took fails a quarter of the time,
+        mispredicted: half a build's time in 3-D. The loops written out here: a call per run
+        copied both structs (~1.5 kB) 25 times a row in 3-D."""
         rows = 1  # the y cells of one run
         if cells.dims[2] == 1:
             rows = upper[1] - lower[1] + 1
-        for x in range(lower[0], upper[0] + 1):
-            for y in range(lower[1], upper[1] + 1, rows):
-                c = run(nb, cells, xi, rank_i, radius2,
-                        cells.start[linear(cells, x, y, lower[2])],
-                        cells.start[linear(cells, x, y + rows - 1, upper[2]) + 1], first, room,
-                        c)
+        last = room - 1
+        ranked = rank_i != lowest
+        cx = lower[0]
+        while cx <= upper[0]:
+            cy = lower[1]
+            while cy <= upper[1]:
+                k = cells.start[linear(cells, cx, cy, lower[2])]
+                end = cells.start[linear(cells, cx, cy + rows - 1, upper[2]) + 1]
+                while k < end:  # (the tests of ranked and room: the same every time)
+                    m = non_negative(k)
+                    k += 1
+                    dx = xi - cells.x[m]
+                    inside = int(wp.dot(dx, dx) < radius2)
+                    if ranked:  # (no load of the ranks for a row that takes all: 1.7x faster)
+                        inside *= int(cells.rank[m] > rank_i)
+                    if room > 0:
+                        nb.index[non_negative(first + wp.min(c, last))] = cells.index[m]
+                    c += inside
+                cy += rows
+            cx += 1
         return c
 
     @wp.kernel(enable_backward=False)
@@ -210,7 +216,7 @@ def list_kernels(T):
         if again != 0 and flags[0] == 0:
             return
         first = nb.start[i]
-        room = places(nb, i, capacity)
+        room = places(nb, i, capacity)  # (room - 1 of them for candidates: see scan)
         xi = x[i]
         radius2 = radius * radius
         ci = cell_of(moving, xi)
@@ -227,9 +233,9 @@ def list_kernels(T):
         else:
             c = scan(nb, moving, xi, lowest, radius2, around, upper, first, room, c)
         nb.count[i] = c
-        if c > room and room > 0 and again == 0:
+        if c > room - 1 and room > 0 and again == 0:
             flags[0] = 1
-        for a in range(first + 1, first + wp.min(c, room)):  # insertion sort: a few dozen,
+        for a in range(first + 1, first + wp.min(c, room - 1)):  # insertion sort: a few dozen,
             value = nb.index[a]                                # nearly sorted
             b = a - 1
             while b >= first and nb.index[b] > value:
@@ -246,54 +252,21 @@ def list_kernels(T):
         reach_i + skin of x_i (i too), reach_i = ``growth`` H_i, H_i = max(h_i, h_reach_i) (the
         largest h whose support holds i), written to ``h_build`` (``keep``: read from it, a
         restart's), scanned from the cells about x_i in their order; its count and reach. Into
-        its room as :func:`fill` does (``flags``, ``again``, ``capacity`` the same way), but
-        for the room's last place: each candidate is written at the row's next free place,
-        inside or not, so the last place is the fill's scratch and a row holds one fewer."""
+        its room as :func:`fill` does (``flags``, ``again``, ``capacity`` the same way)."""
         i = wp.tid() + offset
         if again != 0 and flags[0] == 0:
             return
         first = nb.start[i]
         reserved = places(nb, i, capacity)
-        room = wp.max(reserved - 1, 0)
+        room = wp.max(reserved - 1, 0)  # (the last place is the scratch: see scan)
         xi = x[i]
         if keep == 0:
             h_build[i] = wp.max(h[i], h_reach[i])
         reach = growth * h_build[i]
         radius = reach + T(nb.skin)
-        radius2 = radius * radius
         corner = V(radius, radius, radius)
-        lower = cell_of(cells, xi - corner)
-        upper = cell_of(cells, xi + corner)
-        rows = 1  # the y cells of one run (all of them in 2-D, as in scan)
-        if cells.dims[2] == 1:
-            rows = upper[1] - lower[1] + 1
-        c = int(0)
-        # scan's loops written out: a call per run passes both structs by value (the
-        # Neighbours' arrays alone are ~0.6 kB), which in 3-D (25 runs a row) was most of a
-        # build's time
-        cx = lower[0]
-        while cx <= upper[0]:
-            cy = lower[1]
-            while cy <= upper[1]:
-                k = cells.start[linear(cells, cx, cy, lower[2])]
-                end = cells.start[linear(cells, cx, cy + rows - 1, upper[2]) + 1]
-                if reserved > 0:
-                    # without a branch: each candidate is written at the row's next free
-                    # place (the scratch, once full), and counts if inside (a test that fails
-                    # a quarter of the time, mispredicted, was half the build's time)
-                    while k < end:
-                        m = non_negative(k)
-                        k += 1
-                        dx = xi - cells.x[m]
-                        nb.index[non_negative(first + wp.min(c, room))] = cells.index[m]
-                        c += int(wp.dot(dx, dx) < radius2)
-                else:
-                    while k < end:
-                        dx = xi - cells.x[non_negative(k)]
-                        k += 1
-                        c += int(wp.dot(dx, dx) < radius2)
-                cy += rows
-            cx += 1
+        c = scan(nb, cells, xi, lowest, radius * radius, cell_of(cells, xi - corner),
+                 cell_of(cells, xi + corner), first, reserved, 0)
         nb.count[i] = c
         nb.reach[i] = wp.float32(reach)
         if c > room and reserved > 0 and again == 0:
