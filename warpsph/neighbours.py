@@ -194,13 +194,14 @@ class NeighbourSearch:
     h adapts; ``radius`` is the support in units of h, ``skin`` in units of h) holds on row i
     every candidate within reach_i + skin, reach_i = (``radius`` + ``skin`` / 2) H_i, H_i =
     max(h_i, h_reach_i) at the build (the field ``h_build``): the pass radii support h_i and
-    support h_reach_i may grow by skin / (2 support) before a row falls back to the grid; the
-    skin for the positions is an absolute length, ``skin`` / 2 times the initial conditions'
-    smallest h (:meth:`scale`). ``GROWTH_SHARE`` splits the skin so.
+    support h_reach_i may grow by skin / (2 support) before a row falls back to scanning the
+    build's cells; the skin for the positions is an absolute length, ``skin`` / 2 times the
+    initial conditions' smallest h (:meth:`scale`). ``GROWTH_SHARE`` splits the skin so.
 
     ``update(p)`` before the passes of a step; ``struct`` is the kernels' argument;
     ``invalidate()`` makes the next update rebuild the list. A list mode needs the particles'
-    field ``x_build`` (where they were at the build)."""
+    field ``x_build`` (where they were at the build); a full list also h, h_reach and
+    h_build."""
 
     def __init__(self, grid: NeighbourGrid, mode: str = "grid", radius: float = 0.0,
                  skin: float = 0.0, n: int = 0, n_moving: int | None = None,
@@ -209,9 +210,9 @@ class NeighbourSearch:
             raise ValueError(f"neighbours {mode!r}: 'grid' or 'list'")
         if rows not in ("half", "full"):
             raise ValueError(f"list rows {rows!r}: 'half' or 'full'")
-        self.grid, self.mode, self.radius, self.rows = grid, mode, radius, rows
+        self.grid, self.mode, self.radius = grid, mode, radius
         self.full = mode == "list" and rows == "full"
-        #: a half list's skin; a full list's, an absolute length, once its first build set it
+        #: a half list's skin; a full list's, an absolute length, once :meth:`scale` set it
         self.skin = None if self.full else skin
         self.skin_h = skin  # a full list's skin in units of h
         self.wanted = 0  # a full list's entries at its next build (:meth:`reserve`)
@@ -391,9 +392,9 @@ class NeighbourSearch:
         self._fill_rows(fill, p, launch)
 
     def _build_full(self, p, launch) -> None:
-        """A full list's build (over x_build and h_build when resuming): the grid, rows
-        reserved from the last counts (counted first at the first build), the fill, and a
-        second fill where a row outgrew its room (as the half list's build)."""
+        """A full list's build (over x_build and h_build when resuming): the particles binned
+        into cells of their own (no hash grid: the passes' fallback scans these cells too),
+        then the rows (:meth:`_fill_rows`)."""
         x = p.x_build if self.resuming else p.x
         T = self.grid.scalar
         self._allocate(self.wanted)
@@ -470,7 +471,8 @@ class NeighbourSearch:
         if self.mode != "list":
             return None
         outgrown = summary.list_entries > self.struct.capacity and not self.full
-        return (outgrown or summary.list_missed or self.due(summary.displacement, summary.speed_max, summary.dt_next))
+        return (outgrown or summary.list_missed
+                or self.due(summary.displacement, summary.speed_max, summary.dt_next))
 
     def after_step(self, summary, sorted_: bool, grid_changed: bool) -> None:
         """Decide from the step report whether the next step needs a new list: a list too

@@ -169,20 +169,20 @@ def list_kernels(T):
 
     @wp.func
     def scan(nb: Neighbours, cells: Cells, xi: V, rank_i: wp.int64, radius2: T,
-             lower: wp.vec3i, upper: wp.vec3i, first: int, room: int, c: int) -> int:
+             lower: wp.vec3i, upper: wp.vec3i, first: int, reserved: int, c: int) -> int:
         """Row i's candidates among the binned particles in the cells [lower, upper] (each
         column of z cells one contiguous run of them; with one z cell, 2-D, each column of y
         cells) within the radius and ranked above ``rank_i`` (later in (slab, id) order;
         ``lowest``: all), written from ``first + c``; the count so far. Without a branch: each
         candidate is written at the row's next free place, inside or not, and counts if
-        inside, so a room of ``room`` places holds ``room - 1`` (the last is the scratch;
+        inside, so ``reserved`` places hold ``reserved - 1`` (the last is the scratch;
         none: counts only); the test that the branch took fails a quarter of the time,
         mispredicted: half a build's time in 3-D. The loops written out here: a call per run
         copied both structs (~1.5 kB) 25 times a row in 3-D."""
         rows = 1  # the y cells of one run
         if cells.dims[2] == 1:
             rows = upper[1] - lower[1] + 1
-        last = room - 1
+        last = reserved - 1
         ranked = rank_i != lowest
         cx = lower[0]
         while cx <= upper[0]:
@@ -190,14 +190,14 @@ def list_kernels(T):
             while cy <= upper[1]:
                 k = cells.start[linear(cells, cx, cy, lower[2])]
                 end = cells.start[linear(cells, cx, cy + rows - 1, upper[2]) + 1]
-                while k < end:  # (the tests of ranked and room: the same every time)
+                while k < end:  # (the tests of ranked and reserved: the same each time)
                     m = non_negative(k)
                     k += 1
                     dx = xi - cells.x[m]
                     inside = int(wp.dot(dx, dx) < radius2)
                     if ranked:  # (no load of the ranks for a row that takes all: 1.7x faster)
                         inside *= int(cells.rank[m] > rank_i)
-                    if room > 0:
+                    if reserved > 0:
                         nb.index[non_negative(first + wp.min(c, last))] = cells.index[m]
                     c += inside
                 cy += rows
@@ -216,7 +216,7 @@ def list_kernels(T):
         if again != 0 and flags[0] == 0:
             return
         first = nb.start[i]
-        room = places(nb, i, capacity)  # (room - 1 of them for candidates: see scan)
+        reserved = places(nb, i, capacity)  # (the last one the scan's scratch)
         xi = x[i]
         radius2 = radius * radius
         ci = cell_of(moving, xi)
@@ -228,15 +228,16 @@ def list_kernels(T):
         c = int(0)
         if i < nb.n_moving:
             c = scan(nb, moving, xi, rank_of(xi, radius, nb.id[i]), radius2,
-                     wp.vec3i(ci[0], lower[1], lower[2]), upper, first, room, c)
-            c = scan(nb, fixed, xi, lowest, radius2, around, upper, first, room, c)
+                     wp.vec3i(ci[0], lower[1], lower[2]), upper, first, reserved, c)
+            c = scan(nb, fixed, xi, lowest, radius2, around, upper, first, reserved, c)
         else:
-            c = scan(nb, moving, xi, lowest, radius2, around, upper, first, room, c)
+            c = scan(nb, moving, xi, lowest, radius2, around, upper, first, reserved, c)
         nb.count[i] = c
-        if c > room - 1 and room > 0 and again == 0:
+        if c >= reserved and reserved > 0 and again == 0:  # more than reserved - 1
             flags[0] = 1
-        for a in range(first + 1, first + wp.min(c, room - 1)):  # insertion sort: a few dozen,
-            value = nb.index[a]                                # nearly sorted
+        # insertion sort: a few dozen, nearly sorted
+        for a in range(first + 1, first + wp.min(c, reserved - 1)):
+            value = nb.index[a]
             b = a - 1
             while b >= first and nb.index[b] > value:
                 nb.index[b + 1] = nb.index[b]
@@ -257,8 +258,7 @@ def list_kernels(T):
         if again != 0 and flags[0] == 0:
             return
         first = nb.start[i]
-        reserved = places(nb, i, capacity)
-        room = wp.max(reserved - 1, 0)  # (the last place is the scratch: see scan)
+        reserved = places(nb, i, capacity)  # (the last one the scan's scratch)
         xi = x[i]
         if keep == 0:
             h_build[i] = wp.max(h[i], h_reach[i])
@@ -269,7 +269,7 @@ def list_kernels(T):
                  cell_of(cells, xi + corner), first, reserved, 0)
         nb.count[i] = c
         nb.reach[i] = wp.float32(reach)
-        if c > room and reserved > 0 and again == 0:
+        if c >= reserved and reserved > 0 and again == 0:  # more than reserved - 1
             flags[0] = 1
 
     return SimpleNamespace(slabs=slabs, reserve=reserve, fill=fill, fill_full=fill_full,
@@ -287,4 +287,3 @@ def slab_start(nb: Neighbours, t: int) -> bool:
     """Whether position t of ``nb.rows`` begins a slab: its row is the first of its slab in the
     visiting order."""
     return t == 0 or nb.slab[nb.rows[t - 1]] != nb.slab[nb.rows[t]]
-

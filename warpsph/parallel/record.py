@@ -3,8 +3,9 @@ the sums, and count in the extrema as the exact copies they are); the records ar
 over the ranks in one allreduce of a small float64 array (its first part summed, the rest
 maximised: the minima negated, the Newton flag, the full list's miss flag (so every rank
 rebuilds its list when any rank's pass reached past a row, as one rank would), each point probe
-from the rank whose box holds its point), and the time step is decided again from the combined totals on every rank, so every
-rank takes the same dt, the same output landing and the same decisions from the same summary."""
+from the rank whose box holds its point), and the time step is decided again from the combined
+totals on every rank, so every rank takes the same dt, the same output landing and the same
+decisions from the same summary."""
 
 from __future__ import annotations
 

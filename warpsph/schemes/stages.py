@@ -5,9 +5,35 @@ whether it runs again when density and pressure are refreshed for an output
 
 from __future__ import annotations
 
+import warp as wp
+
 from ..kernels.smoothing import SUPPORT
 from ..neighbours import NeighbourGrid, NeighbourSearch
 from ..particles import Model
+
+
+class PassViews:
+    """What a pass reads of each neighbour, one ``View`` struct per particle (packed by a
+    streaming kernel before the pass), allocated here, at the stage's construction, not in its
+    first call (on CUDA a restart's first step may be a graph's capture); and the pass's
+    arguments over the particles: a ``Pass`` struct that ``bind(q, views, p)`` fills, one
+    object for the particles ``p``, so that the recorded launches replay."""
+
+    def __init__(self, model: Model, View, Pass, bind):
+        self.array = wp.empty(model.n, dtype=View, device=model.device)
+        self.Pass, self.bind = Pass, bind
+        self._arguments = None  # (the particles' struct, the pass's)
+
+    @property
+    def bytes_per_particle(self) -> int:
+        return wp.types.type_size_in_bytes(self.array.dtype)
+
+    def arguments(self, p):
+        if self._arguments is None or self._arguments[0] is not p:
+            q = self.Pass()
+            self.bind(q, self.array, p)
+            self._arguments = (p, q)
+        return self._arguments[1]
 
 
 class FindNeighbours:

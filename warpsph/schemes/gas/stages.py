@@ -6,10 +6,9 @@ import numpy as np
 import warp as wp
 
 from ...errors import SimulationError
-from ...launch import PerWorker
+from ...launch import STREAMING_CHUNK, PerWorker
 from ...particles import Model
-from ..stages import FindNeighbours
-from ...launch import STREAMING_CHUNK
+from ..stages import FindNeighbours, PassViews
 from .kernels import (density_kernel, density_struct, eos_kernel, force_kernel, force_struct,
                       force_structs, force_view_kernel, max_kernel)
 from .parameters import GasPhysics
@@ -76,6 +75,11 @@ def failed_ids(p, among=None) -> np.ndarray:
     return p.id.numpy()[failed]
 
 
+def bind_forces(q, views, p) -> None:
+    """The force pass's arguments (:func:`force_structs`): the views and the particles."""
+    q.view, q.p = views, p
+
+
 class IdealGasEOS:
     name = "eos"
     refresh_on_output = True
@@ -107,11 +111,7 @@ class GasForces:
                                    self.search.iterator)
         self.view_kernel = force_view_kernel(physics.smoothing, model.dim, model.scalar)
         self.kernels = (self.kernel, self.view_kernel)
-        View, self.Pass = force_structs(model.scalar)
-        #: each particle's view, allocated here (on CUDA a restart's first step may be a
-        #: graph's capture)
-        self.view = wp.empty(model.n, dtype=View, device=model.device)
-        self._arrays = None  # (the particles' struct, the pass's ForcePass)
+        self.views = PassViews(model, *force_structs(model.scalar), bind_forces)
         T = model.scalar
         p = force_struct(T)()
         p.alpha, p.beta, p.epsilon = T(physics.alpha), T(physics.beta), T(0.01)
@@ -134,18 +134,9 @@ class GasForces:
     @property
     def bytes_per_particle(self) -> int:
         """The particles' views (:func:`force_structs`)."""
-        return wp.types.type_size_in_bytes(self.view.dtype)
-
-    def arrays(self, p):
-        """The pass's ForcePass over the particles ``p``: one struct object for them, so that
-        the recorded launches replay."""
-        if self._arrays is None or self._arrays[0] is not p:
-            q = self.Pass()
-            q.view, q.p = self.view, p
-            self._arrays = (p, q)
-        return self._arrays[1]
+        return self.views.bytes_per_particle
 
     def __call__(self, p) -> None:
-        q = self.arrays(p)
+        q = self.views.arguments(p)
         self.model.launch(self.view_kernel, self.model.n, [q], min_chunk=STREAMING_CHUNK)
         self.model.launch(self.kernel, self.model.n, [self.search.struct, q, self.params])

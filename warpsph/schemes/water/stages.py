@@ -6,7 +6,7 @@ import warp as wp
 
 from ...launch import STREAMING_CHUNK
 from ...particles import Model
-from ..stages import FindNeighbours
+from ..stages import FindNeighbours, PassViews
 from .kernels import (fluid_kernel, fluid_structs, fluid_view_kernel, tait_kernel, wall_kernel,
                       water_struct)
 from .parameters import WaterPhysics
@@ -76,6 +76,11 @@ class AdamiWalls(_NeighbourStage):
                           start=self.model.n_moving)
 
 
+def bind_fluid(q, views, p) -> None:
+    """The fluid pass's arguments (:func:`fluid_structs`): the views and the rates it writes."""
+    q.view, q.drho_dt, q.accel = views, p.drho_dt, p.accel
+
+
 class FluidPass(_NeighbourStage):
     """Continuity with delta-SPH and the pressure and viscous forces, in one neighbour loop."""
 
@@ -98,25 +103,12 @@ class FluidPass(_NeighbourStage):
         super().__init__(model, physics, neighbours, kernel)
         self.view_kernel = fluid_view_kernel(physics.smoothing, model.dim, model.scalar)
         self.kernels = (*(kernel if self.symmetric else (kernel,)), self.view_kernel)
-        View, self.Particles = fluid_structs(model.scalar, model.dim)
-        #: each particle's view, allocated here, not in the first call (on CUDA a restart's
-        #: first step may be a graph's capture)
-        self.view = wp.empty(model.n, dtype=View, device=model.device)
-        self._arrays = None  # (the particles' struct, the pass's FluidParticles)
+        self.views = PassViews(model, *fluid_structs(model.scalar, model.dim), bind_fluid)
 
     @property
     def bytes_per_particle(self) -> int:
         """The particles' views (:func:`fluid_structs`)."""
-        return wp.types.type_size_in_bytes(self.view.dtype)
-
-    def arrays(self, p):
-        """The pass's FluidParticles over the particles ``p``: one struct object for them, so
-        that the recorded launches replay."""
-        if self._arrays is None or self._arrays[0] is not p:
-            q = self.Particles()
-            q.view, q.drho_dt, q.accel = self.view, p.drho_dt, p.accel
-            self._arrays = (p, q)
-        return self._arrays[1]
+        return self.views.bytes_per_particle
 
     def describe(self) -> str:
         ph = self.physics
@@ -133,7 +125,7 @@ class FluidPass(_NeighbourStage):
 
     def __call__(self, p) -> None:
         launch, n = self.model.launch, self.model.n_moving
-        q = self.arrays(p)
+        q = self.views.arguments(p)
         launch(self.view_kernel, self.model.n, [p, q], min_chunk=STREAMING_CHUNK)
         if not self.symmetric:
             launch(self.kernel, n, [self.search.struct, p, self.params, q])
