@@ -39,8 +39,9 @@ def converged(dim, mode, n=300, seed=11, **changes):
 
 
 def passes(scheme, p, stages=STAGES):
+    """The stages' passes as for an output (the density's with div v and curl v)."""
     for name in stages:
-        scheme.stage(name)(p)
+        scheme.run_stage(scheme.stage(name), p, output=True)
     return {name: getattr(p, name).numpy().copy() for name in OUTPUTS}
 
 

@@ -136,8 +136,10 @@ class Scheme:
     #: pass (warpsph.parallel.halo.Halo); None on one rank
     halo = None
 
-    def run_stage(self, stage, p) -> None:
-        stage(p)
+    def run_stage(self, stage, p, output: bool = False) -> None:
+        """One stage (``output``: its pass for an output, the stage's ``output`` method where it
+        has one: fields only outputs read)."""
+        (getattr(stage, "output", stage) if output else stage)(p)
         if self.halo is not None:
             n = self.model.n
             for name in getattr(stage, "scatters", ()):
@@ -167,7 +169,7 @@ class Scheme:
         self.leapfrog.predict(p, "zero")
         for stage in self.stages:
             if stage.refresh_on_output:
-                self.run_stage(stage, p)
+                self.run_stage(stage, p, output=True)
 
     # -- description --------------------------------------------------------------------------
     @property

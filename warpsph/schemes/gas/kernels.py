@@ -8,7 +8,9 @@ bounded step and a fixed-point fallback where f' <= 0. The pass that meets the t
 rho, Omega_i = 1 + h_i / (d rho_i) sum_j m_j dW_ij/dh (Price 2012, eq. 31) and, at the final h,
 the velocity gradient (dv^a/dx^b)_i = -1 / (Omega_i rho_i) sum_j m_j v_ij^a d_b W_ij(h_i)
 (Price 2012, eq. 79), with div v its trace and |curl v| the length of its antisymmetric part
-(Monaghan 1992, eq. 4.5). The self term m_i W(0, h_i) is part of rho_i; it has no gradient.
+(Monaghan 1992, eq. 4.5), summed only by the passes that need them (the step's where the
+viscosity reads them, the Balsara switch or the reconstruction; else an output's). The self
+term m_i W(0, h_i) is part of rho_i; it has no gradient.
 Each pass records in ``h_reach[j]`` the largest h_i of any i whose support holds j, so the force
 loop of j finds every i that sees it (r < support max(h_i, h_j)); the max is order-independent.
 
@@ -66,12 +68,22 @@ def force_struct(T):
     return ForceParams
 
 
+#: what a density pass sums of the velocities (:func:`density_kernel`)
+VELOCITY_SUMS = ("none", "div_curl", "gradient")
+
+
 @functools.cache
-def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False,
+def density_kernel(kind: SmoothingKind, dim: int, T, velocity: str = "div_curl",
                    iterator: str = "grid"):
-    """Kernel: adaptive-h summation density. Writes h, rho, omega, div_v, curl_v, h_reach (into
-    the buffer ``reach``), h_iterations (passes used, or -1 where the iteration did not
-    converge) and, if ``gradient``, grad_v (else div and curl are summed directly)."""
+    """Kernel: adaptive-h summation density. Writes h, rho, omega, h_reach (into the buffer
+    ``reach``), h_iterations (passes used, or -1 where the iteration did not converge) and the
+    ``velocity`` sums: ``"div_curl"`` div_v and curl_v, summed directly; ``"gradient"`` grad_v
+    and its div_v and curl_v; ``"none"`` none (a pass for a viscosity that reads neither: the
+    sums were 30 % of the pass in 3-D)."""
+    if velocity not in VELOCITY_SUMS:
+        raise ValueError(f"velocity sums {velocity!r}: one of {', '.join(VELOCITY_SUMS)}")
+    gradient = velocity == "gradient"
+    summed = velocity != "none"
     V, M = vector_type(T), matrix_type(T)
     sm = smoothing(kind, dim, T)
     shape, dshape, norm = sm.f, sm.df, sm.norm
@@ -95,19 +107,25 @@ def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False,
             f: T  # sum m_j f(q)
             dh: T  # sum m_j (d f + q f')
             grad: M  # -sum m_j f'/r v_ij x_ij^T
-    else:
+    elif summed:
         @wp.struct
         class DensitySums:
             f: T
             dh: T
             div: T  # -sum m_j f'/r v_ij . x_ij
             curl: V  # its antisymmetric part, as a vector
+    else:
+        @wp.struct
+        class DensitySums:
+            f: T
+            dh: T
 
     @wp.func
     def density_pair(p: Particles, params: Params, me: DensitySelf, j: int, dx: V, r2: T,
                      acc: DensitySums) -> DensitySums:
-        """Sums of m_j f(q), m_j (d f + q f') and -m_j f'/r v_ij x_ij^T (or its trace and
-        antisymmetric part): the factors sigma/h^d and 1/h are applied once, after the loop."""
+        """Sums of m_j f(q), m_j (d f + q f') and (unless ``"none"``) -m_j f'/r v_ij x_ij^T
+        (or its trace and antisymmetric part): the factors sigma/h^d and 1/h are applied once,
+        after the loop."""
         r = wp.sqrt(r2)
         q = r * me.inv_h
         fq = shape(q)
@@ -116,14 +134,15 @@ def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False,
         acc.f += mj * fq
         acc.dh += mj * (d * fq + q * dfq)
         wp.atomic_max(me.reach, j, me.h)
-        if r > zero:
-            g = mj * dfq / r
-            dv = me.v - p.v_pred[j]
-            if wp.static(gradient):
-                acc.grad -= g * wp.outer(dv, dx)
-            else:
-                acc.div -= g * wp.dot(dv, dx)
-                acc.curl += g * wp.cross(dv, dx)
+        if wp.static(summed):
+            if r > zero:
+                g = mj * dfq / r
+                dv = me.v - p.v_pred[j]
+                if wp.static(gradient):
+                    acc.grad -= g * wp.outer(dv, dx)
+                else:
+                    acc.div -= g * wp.dot(dv, dx)
+                    acc.curl += g * wp.cross(dv, dx)
         return acc
 
     loop = neighbour_loop(density_pair, Particles, Params, DensitySelf, DensitySums, T, iterator)
@@ -173,7 +192,7 @@ def density_kernel(kind: SmoothingKind, dim: int, T, gradient: bool = False,
             p.div_v[i] = wp.trace(grad)
             p.curl_v[i] = wp.length(V(grad[2, 1] - grad[1, 2], grad[0, 2] - grad[2, 0],
                                       grad[1, 0] - grad[0, 1]))
-        else:
+        elif wp.static(summed):
             p.div_v[i] = sums.div * scale / (om * rho_i)
             p.curl_v[i] = wp.length(sums.curl * scale) / (om * rho_i)
         p.h_iterations[i] = used
