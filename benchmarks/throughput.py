@@ -231,7 +231,8 @@ def main() -> None:
              f"({time.strftime('%Y-%m-%d')}); about 15 minutes.", "",
              "Problem of `shared/bench/sph_ref.c`: 3-D jittered lattice, cubic spline, h = 1.15 dx "
              "(about 50 neighbours), Monaghan viscosity. Our density stage adapts h (one Newton "
-             "pass here) and also computes dW/dh, Omega, div v and curl v; our force stage has the "
+             "pass here) and also computes dW/dh, Omega and h_reach (div v and curl v only at "
+             "outputs, as the viscosity here has no Balsara switch); our force stage has the "
              "grad-h terms (two kernel gradients per pair), the energy equation and the signal "
              "velocity. Rates: pair interactions (r < support) per second; every time is the best "
              f"of {args.repeat}; ratios are taken in the same run. The machine is shared: "
@@ -284,8 +285,8 @@ def main() -> None:
               "step: where particles move a skin's half a step, add the build). Build: the "
               "grid's, or the list's (its cells and rows, no hash grid). Speed-up: the same step "
               "on 1 thread over this one. Bytes: the fields, the h_reach buffers and the grid's "
-              "or the list's own arrays (rows with room for a quarter more, and the capacity "
-              "1.3 times the rooms). Results on 1 and 2 threads are bit-identical "
+              "or the list's own arrays (rows with room for an eighth more plus 4, and the "
+              "capacity 1.1 times the rooms). Results on 1 and 2 threads are bit-identical "
               "(tests/test_threads.py).", ""]
     lines += table(["N", "precision", "search", "threads", "build ms", "list entries",
                     "density ms", "force ms", "step ms", "speed-up", "us per particle-step",

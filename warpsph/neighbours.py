@@ -104,8 +104,13 @@ class NeighbourGrid:
         self._grid.build(x, self.scalar(self.cell))
 
 
-#: the list's capacity against the candidates of its first build
-LIST_HEADROOM = 1.3
+#: a list's capacity against the candidates of its first build (half, full): a full list's
+#: rows beyond it scan the build's cells with the same sums, and its candidates stay about as
+#: many as h adapts to the density
+LIST_HEADROOM = {"half": 1.3, "full": 1.1}
+#: a row's room beyond its last count: count / 2^shift + 4 (half, full; a full row, twice a
+#: half one's candidates, grows less between builds as h adapts)
+ROOM_SHIFT = {"half": 2, "full": 3}
 #: the share of a full list's skin left for h to grow, the rest for the particles to move (in
 #: Sedov 2-D, 3/4 gave as many rebuilds, more of them for moves, and the same time a step)
 GROWTH_SHARE = 0.5
@@ -212,6 +217,7 @@ class NeighbourSearch:
             raise ValueError(f"list rows {rows!r}: 'half' or 'full'")
         self.grid, self.mode, self.radius = grid, mode, radius
         self.full = mode == "list" and rows == "full"
+        self.rows = rows
         #: a half list's skin; a full list's, an absolute length, once :meth:`scale` set it
         self.skin = None if self.full else skin
         self.skin_h = skin  # a full list's skin in units of h
@@ -350,7 +356,7 @@ class NeighbourSearch:
 
     def _allocate(self, entries: int) -> None:
         if entries > self.struct.capacity:
-            capacity = int(LIST_HEADROOM * entries) + 64
+            capacity = int(LIST_HEADROOM[self.rows] * entries) + 64
             self._replace(index=wp.zeros(capacity, dtype=wp.int32, device=self.grid.device),
                           capacity=capacity)
 
@@ -432,8 +438,8 @@ class NeighbourSearch:
         displacement from."""
         def reserve(again: int = 0) -> None:
             launch(self.reserve_kernel, self.n, [self.struct.count, self.counts, self.flags,
-                                                 again], min_chunk=STREAMING_CHUNK,
-                   site=str(again))
+                                                 again, ROOM_SHIFT[self.rows]],
+                   min_chunk=STREAMING_CHUNK, site=str(again))
             wp.utils.array_scan(self.counts, self.struct.start, inclusive=False)
 
         if not self.counted:

@@ -1,9 +1,9 @@
 """Building a half Verlet list (CSR): each particle's slab, the order in which the passes
 visit the rows, the particles binned into cells, and one fill pass into rows reserved from the
-counts of the last build (each count plus a quarter plus 4; an exclusive scan gives the rows'
-starts): the fill writes each row's candidates, sorted by index (so the order of a pair sum
-does not depend on when the list was built, and a restart repeats it bit for bit), and its
-count. A row whose candidates outgrew its room sets a flag; the build then reserves again from
+counts of the last build (each count plus a quarter plus 4, a full list's an eighth plus 4; an
+exclusive scan gives the rows' starts): the fill writes each row's candidates, sorted by index
+(so the order of a pair sum does not depend on when the list was built, and a restart repeats
+it bit for bit), and its count. A row whose candidates outgrew its room sets a flag; the build then reserves again from
 the counts just taken and fills once more (launches that do nothing while the flag is clear,
 so the host never waits for it), so a list is always whole. A list's first build (at a run's
 start, a restart, a redistribution over ranks, after the host's sort) counts first, with a
@@ -152,13 +152,13 @@ def list_kernels(T):
 
     @wp.kernel(enable_backward=False)
     def reserve(offset: int, counts: wp.array(dtype=wp.int32), room: wp.array(dtype=wp.int32),
-                flags: wp.array(dtype=wp.int32), again: int):
-        """Each row's room: its last count plus a quarter plus 4 (``again``: only if a row
-        outgrew its room, else the rooms stay)."""
+                flags: wp.array(dtype=wp.int32), again: int, shift: int):
+        """Each row's room: its last count plus count / 2^shift plus 4 (``again``: only if a
+        row outgrew its room, else the rooms stay)."""
         i = wp.tid() + offset
         if again != 0 and flags[0] == 0:
             return
-        room[i] = counts[i] + counts[i] // 4 + 4
+        room[i] = counts[i] + (counts[i] >> shift) + 4
 
     @wp.func
     def places(nb: Neighbours, i: int, capacity: int) -> int:
