@@ -52,6 +52,7 @@ def test_run_with_overrides_writes_resolved_config(tmp_path, capsys):
     (["--set", "t_end=-0.1"], "t_end=-0.1: must be > 0.0"),
     (["--set", "n_left=1"], "n_left=1: must be >= 2"),
     (["--set", "smoothing=gaussian"], "expected one of cubic_spline"),
+    (["--set", "neighbours=bogus"], "expected one of list, grid, auto"),
     (["--set", "x0=0.7"], "need x_min < x0 < x_max"),
     (["--set", "rho_l"], "expected NAME=VALUE"),
     (["--set", "v_l=-50", "--set", "v_r=50"], "generate a vacuum"),

@@ -84,7 +84,8 @@ def _parse(text: str, kind: type, optional: bool, name: str) -> Any:
             raise ValueError
         return value
     except (KeyError, ValueError):
-        expected = ("one of " + ", ".join(m.value for m in kind)) if is_enum else f"a finite {kind.__name__}"
+        expected = ("one of " + ", ".join([m.value for m in kind] + ["auto"] * optional)
+                    if is_enum else f"a finite {kind.__name__}" + " or auto" * optional)
         raise ConfigError(f"parameter {name}={text!r}: expected {expected}") from None
 
 

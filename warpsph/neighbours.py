@@ -421,21 +421,20 @@ class NeighbourSearch:
             self._replace(id=p.id, skin=float(self.skin), cell_start=c.start,
                           cell_index=c.index, cell_first=c.first, cell_dims=c.dims,
                           cell_width=float(c.width))
-        self.flags.zero_()
 
-        def fill(capacity: int, again: int = 0, site: str = "") -> None:
+        def fill(capacity: int, site: str = "") -> None:
             launch(self.fill_kernel, self.n, [self.struct, bins.struct, x, p.h, p.h_reach,
-                                              p.h_build, keep, growth, capacity, self.flags,
-                                              again], split=not again, site=site)
+                                              p.h_build, keep, growth, capacity], site=site)
 
         self._fill_rows(fill, p, launch)
 
     def _fill_rows(self, fill, p, launch) -> None:
         """A build's rows: reserved from the last counts (a first build counts them first,
-        with a ``fill`` into no room), filled, and where a row outgrew its room, reserved from
-        the counts just taken and filled again (without one, the scan gives the same starts
-        and the fill returns at once); then x_build, where the step report measures the
-        displacement from."""
+        with a ``fill`` into no room), filled, and for a half list, where a row outgrew its
+        room, reserved from the counts just taken and filled again (without one, the scan
+        gives the same starts and the fill returns at once; a full list's passes scan the
+        cells for such a row, warpsph.kernels.lists.fill_full); then x_build, where the step
+        report measures the displacement from."""
         def reserve(again: int = 0) -> None:
             launch(self.reserve_kernel, self.n, [self.struct.count, self.counts, self.flags,
                                                  again, ROOM_SHIFT[self.rows]],
@@ -449,8 +448,9 @@ class NeighbourSearch:
         if self.struct.capacity == 0:  # the first build: its size, read once
             self.reserve(int(self.struct.start.numpy()[self.n]))
         fill(self.struct.capacity)
-        reserve(again=1)
-        fill(self.struct.capacity, again=1, site="again")
+        if not self.full:
+            reserve(again=1)
+            fill(self.struct.capacity, again=1, site="again")
         self.counted = True
         if not self.resuming:
             wp.copy(p.x_build, p.x)

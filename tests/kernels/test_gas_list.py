@@ -31,8 +31,10 @@ def converged(dim, mode, n=300, seed=11, **changes):
     search = scheme.neighbours
     search.invalidate()
     if search.mode == "list":  # the rows of converged h, and room for them (a run's report
-        scheme.stage("neighbours")(p)  # asks for it when the rows outgrow the capacity)
-        search.reserve(int(search.struct.start.numpy()[-1]))  # (taken at the next build)
+        scheme.stage("neighbours")(p)  # asks for it when the rows outgrow the capacity):
+        search.invalidate()  # rooms reserved from the counts of converged h ...
+        scheme.stage("neighbours")(p)
+        search.reserve(int(search.struct.start.numpy()[-1]))  # ... taken at the next build
         search.invalidate()
     search.struct.missed.zero_()
     return scheme, p
@@ -65,7 +67,7 @@ def test_a_full_list_gives_the_grids_density_and_forces(dim):
     scheme, p = converged(dim, "list")
     listed = passes(scheme, p)
     search = scheme.neighbours
-    assert search.full and search.builds == 3
+    assert search.full and search.builds == 4
     assert 0 < search.struct.start.numpy()[-1] <= search.struct.capacity  # every row listed
     assert search.struct.missed.numpy()[0] == 0  # no pass reached past its row
     assert_same(grid, listed)
@@ -119,7 +121,7 @@ def test_a_full_list_holds_while_the_particles_moved_less_than_half_the_skin():
         results[mode] = {"forces": passes(scheme, p, ("eos", "forces")),
                          "missed": int(scheme.neighbours.struct.missed.numpy()[0]),
                          "density": passes(scheme, p, ("density", "eos", "forces"))}
-    assert search.builds == 3  # the old list served
+    assert search.builds == 4  # the old list served
     assert results["list"]["missed"] == 0
     assert_same(results["grid"]["forces"], results["list"]["forces"])
     assert_same(results["grid"]["density"], results["list"]["density"])
@@ -180,24 +182,38 @@ def scheme_summary(scheme, p):
     return report.read()
 
 
-def test_a_row_uses_its_room_but_the_last_place_which_is_the_fills_scratch():
+def test_a_row_uses_its_room_but_the_last_place_and_one_that_outgrew_it_scans_the_cells():
     """Rooms of exactly count + 1 places hold every row whole (the fill writes each candidate,
     inside or not, at the next free place: a row that had exactly filled its room lost its
-    last neighbour to the candidates after it); rooms of count places overflow, and say so."""
+    last neighbour to the candidates after it); a row in a room of count places (it outgrew
+    it) is not filled again: the passes scan the cells for it, with the same sums bit for bit,
+    and the next build reserves from its count."""
     scheme, p = converged(3, "list")
     scheme.stage("neighbours")(p)
+    h = p.h.numpy().copy()  # where the density iteration starts
+    listed = passes(scheme, p, STAGES[1:])
     search, nb = scheme.neighbours, scheme.neighbours.struct
-    expected = rows_of(nb, len(p.h.numpy()))
-    count = nb.count.numpy()
+    expected = rows_of(nb, len(h))
+    count = nb.count.numpy().copy()
     T = scheme.model.scalar
     growth = T(search.radius + 0.5 * search.skin_h)
-    for extra, overflow in ((1, 0), (0, 1)):
-        nb.start.assign(np.r_[0, np.cumsum(count + extra)].astype(np.int32))
-        search.flags.zero_()
+    for extra in (1, 0):
+        rooms = count + extra
+        rooms[1::2] = count[1::2] + 1  # every other row as before
+        nb.start.assign(np.r_[0, np.cumsum(rooms)].astype(np.int32))
         wp.launch(search.fill_kernel, len(count), [0, nb, search.bins[0].struct, p.x, p.h,
                                                    p.h_reach, p.h_build, 1, growth,
-                                                   nb.capacity, search.flags, 0], device=DEVICE)
-        assert search.flags.numpy()[0] == overflow
-        if not overflow:
+                                                   nb.capacity], device=DEVICE)
+        np.testing.assert_array_equal(nb.count.numpy(), count)  # the candidates, all counted
+        if extra:
             for row, want in zip(rows_of(nb, len(count)), expected):
                 np.testing.assert_array_equal(row, want)
+        p.h.assign(h)
+        again = passes(scheme, p, STAGES[1:])
+        for name in OUTPUTS:
+            np.testing.assert_array_equal(again[name], listed[name], err_msg=f"{name} {extra}")
+    assert nb.missed.numpy()[0] == 0
+    search.invalidate()
+    scheme.stage("neighbours")(p)
+    rooms = np.diff(search.struct.start.numpy())
+    assert (rooms > search.struct.count.numpy()).all()  # every row whole again

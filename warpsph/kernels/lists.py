@@ -3,14 +3,15 @@ visit the rows, the particles binned into cells, and one fill pass into rows res
 counts of the last build (each count plus a quarter plus 4, a full list's an eighth plus 4; an
 exclusive scan gives the rows' starts): the fill writes each row's candidates, sorted by index
 (so the order of a pair sum does not depend on when the list was built, and a restart repeats
-it bit for bit), and its count. A row whose candidates outgrew its room sets a flag; the build then reserves again from
-the counts just taken and fills once more (launches that do nothing while the flag is clear,
-so the host never waits for it), so a list is always whole. A list's first build (at a run's
-start, a restart, a redistribution over ranks, after the host's sort) counts first, with a
-fill into no room; the device's sort of the particles carries the counts along (a row's count
-does not depend on the indices, see below). In the main job none of the 656 builds filled twice
-(while each sort made the next build count, 12 of the 253 others did; with an eighth plus 2
-of room, 178).
+it bit for bit), and its count. A row whose candidates outgrew its room sets a flag; the
+build then reserves again from the counts just taken and fills once more (launches that do
+nothing while the flag is clear, so the host never waits for it), so a half list is always
+whole (a full list's passes scan the cells for such a row instead: :func:`fill_full`). A
+list's first build (at a run's start, a restart, a redistribution over ranks, after the
+host's sort) counts first, with a fill into no room; the device's sort of the particles
+carries the counts along (a row's count does not depend on the indices, see below). In the
+main job none of the 656 builds filled twice (while each sort made the next build count, 12 of
+the 253 others did; with an eighth plus 2 of room, 178).
 
 The fill scans cells of its own (:func:`cells_struct`: the moving and the fixed particles
 binned apart into a dense box of cells as wide as the list radius, each cell's particles with
@@ -247,16 +248,17 @@ def list_kernels(T):
     @wp.kernel(enable_backward=False)
     def fill_full(offset: int, nb: Neighbours, cells: Cells, x: wp.array(dtype=V),
                   h: wp.array(dtype=T), h_reach: wp.array(dtype=T), h_build: wp.array(dtype=T),
-                  keep: int, growth: T, capacity: int, flags: wp.array(dtype=wp.int32),
-                  again: int):
+                  keep: int, growth: T, capacity: int):
         """Row i of a full list (warpsph.kernels.loop, ``"full"``): every particle within
         reach_i + skin of x_i (i too), reach_i = ``growth`` H_i, H_i = max(h_i, h_reach_i) (the
         largest h whose support holds i), written to ``h_build`` (``keep``: read from it, a
-        restart's), scanned from the cells about x_i in their order; its count and reach. Into
-        its room as :func:`fill` does (``flags``, ``again``, ``capacity`` the same way)."""
+        restart's), scanned from the cells about x_i in their order, into its room (none where
+        it lies beyond ``capacity``); its count and reach. A row whose candidates outgrew its
+        room (count >= room) is not filled again, unlike a half list's: the passes scan the
+        cells for it instead, with the same sums (in the expanding free cube of
+        benchmarks/throughput.py some row outgrew its room at 26 of 27 builds, and the second
+        fill of every row doubled the build), and the next build reserves from its count."""
         i = wp.tid() + offset
-        if again != 0 and flags[0] == 0:
-            return
         first = nb.start[i]
         reserved = places(nb, i, capacity)  # (the last one the scan's scratch)
         xi = x[i]
@@ -269,8 +271,6 @@ def list_kernels(T):
                  cell_of(cells, xi + corner), first, reserved, 0)
         nb.count[i] = c
         nb.reach[i] = wp.float32(reach)
-        if c >= reserved and reserved > 0 and again == 0:  # more than reserved - 1
-            flags[0] = 1
 
     return SimpleNamespace(slabs=slabs, reserve=reserve, fill=fill, fill_full=fill_full,
                            bins=(bin_cells, cell_starts))

@@ -27,7 +27,8 @@ for every candidate j with r_ij < radius (``me`` holds what the kernel loaded of
   larger one (h grew past the row's reach: it sets ``missed``, and the step report makes the
   next step rebuild), or a row beyond the capacity, scans those cells about x_i, widened by the
   skin: the same candidates in the same order, so the sums are the same bit for bit either way
-  (and so the same on 1 or K ranks, whose capacities differ).
+  (and so the same on 1 or K ranks, whose capacities differ); so does a row whose candidates
+  outgrew the room its build reserved (the next build reserves more).
 
 Either way the distance test below keeps the candidates inside ``radius``, and each pair
 function decides what r = 0 means for its sums (the self term of a density sum; no gradient).
@@ -174,7 +175,9 @@ def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid", 
                 return row(nb, p, params, me, i, xi, radius2, acc)
         if wp.static(full):
             if radius <= T(nb.reach[i]):
-                if nb.start[i + 1] <= nb.capacity:
+                # (a row beyond the capacity, or one whose candidates outgrew its room, is not
+                # whole: see warpsph.kernels.lists.fill_full)
+                if nb.start[i + 1] <= nb.capacity and nb.count[i] < nb.start[i + 1] - nb.start[i]:
                     return row(nb, p, params, me, i, xi, radius2, acc)
             else:
                 nb.missed[0] = 1  # the same value from every thread: no race
