@@ -231,8 +231,9 @@ def main() -> None:
              f"({time.strftime('%Y-%m-%d')}); about 15 minutes.", "",
              "Problem of `shared/bench/sph_ref.c`: 3-D jittered lattice, cubic spline, h = 1.15 dx "
              "(about 50 neighbours), Monaghan viscosity. Our density stage adapts h (one Newton "
-             "pass here) and also computes dW/dh, Omega and h_reach (div v and curl v only at "
-             "outputs, as the viscosity here has no Balsara switch); our force stage has the "
+             "pass here) and also computes dW/dh, Omega and h_reach (not div v and curl v: "
+             "the viscosity here has no Balsara switch, and nothing else reads them); our "
+             "force stage has the "
              "grad-h terms (two kernel gradients per pair), the energy equation and the signal "
              "velocity. Rates: pair interactions (r < support) per second; every time is the best "
              f"of {args.repeat}; ratios are taken in the same run. The machine is shared: "

@@ -44,12 +44,12 @@ def gas(x, v, m, h, physics, precision=Precision.FLOAT64):
     return scheme, particles
 
 
-def run_density(x, v, m, h, dim, tol=1e-10, gradient=False, **changes):
-    """The density stage's pass for an output (with div v and curl v); with ``gradient`` (a
-    reconstructed viscosity) it sums the velocity gradient matrix, else div v and curl v
+def run_density(x, v, m, h, dim, tol=1e-10, gradient=False, balsara=True):
+    """The density stage; with ``gradient`` (a reconstructed viscosity) it sums the velocity
+    gradient matrix, else (with the Balsara switch, which reads them) div v and curl v
     directly."""
-    scheme, state = gas(x, v, m, h, physics(dim, tol, reconstruct=gradient, **changes))
-    scheme.stage("density").output(state)
+    scheme, state = gas(x, v, m, h, physics(dim, tol, reconstruct=gradient, balsara=balsara))
+    scheme.stage("density")(state)
     return state
 
 
@@ -76,29 +76,18 @@ def test_density_matches_brute_force(dim, n, gradient):
     assert (state.h_iterations.numpy() > 1).all()  # the poor guess needed iterating
 
 
-@pytest.mark.parametrize("balsara", [False, True])
-def test_a_steps_pass_sums_the_velocities_only_where_the_viscosity_reads_them(balsara):
-    """Without the Balsara switch (or the reconstruction) only an output's pass writes div v
-    and curl v; the step's gives the same h, rho and Omega bit for bit."""
+def test_the_velocities_are_summed_only_where_the_viscosity_reads_them():
+    """Without the Balsara switch and the reconstruction nothing reads div v and curl v: the
+    pass sums neither (nor are they allocated), and gives the same h, rho and Omega bit for
+    bit."""
     x, v, m, h0 = disordered_particles(300, 3, seed=5)
-    output = run_density(x, v, m, h0, 3, balsara=balsara)
-    scheme, state = gas(x, v, m, h0, physics(3, balsara=balsara))
-    state.div_v.fill_(7.0)
-    state.curl_v.fill_(7.0)
-    scheme.stage("density")(state)
+    summed = run_density(x, v, m, h0, 3)
+    plain = run_density(x, v, m, h0, 3, balsara=False)
     for name in ("h", "rho", "omega", "h_reach", "h_iterations"):
-        np.testing.assert_array_equal(getattr(state, name).numpy(),
-                                      getattr(output, name).numpy(), err_msg=name)
-    for name in ("div_v", "curl_v"):
-        if balsara:
-            np.testing.assert_array_equal(getattr(state, name).numpy(),
-                                          getattr(output, name).numpy(), err_msg=name)
-        else:
-            assert (getattr(state, name).numpy() == 7.0).all(), name
-    assert np.abs(output.div_v.numpy()).max() > 0
-    scheme.refresh(state)  # an output's refresh: div v and curl v written
-    np.testing.assert_allclose(state.div_v.numpy(), output.div_v.numpy(), rtol=1e-12,
-                               atol=1e-12 * np.abs(output.div_v.numpy()).max())
+        np.testing.assert_array_equal(getattr(plain, name).numpy(),
+                                      getattr(summed, name).numpy(), err_msg=name)
+    assert plain.div_v.shape[0] == plain.curl_v.shape[0] == plain.grad_v.shape[0] == 0
+    assert summed.div_v.shape[0] == 300 and np.abs(summed.div_v.numpy()).max() > 0
 
 
 def test_h_reach_is_largest_h_whose_support_holds_the_particle():

@@ -85,13 +85,18 @@ def test_reconstructed_viscosity_matches_brute_force(dim):
     np.testing.assert_allclose(state.v_signal.numpy(), vsig, rtol=1e-12)
 
 
-def test_only_a_reconstructing_scheme_allocates_the_velocity_gradient():
-    """grad_v is 36 B per particle in float32 that only the reconstructed viscosity reads."""
+def test_only_the_viscosities_that_read_them_allocate_the_velocity_sums():
+    """grad_v is 36 B per particle in float32 that only the reconstructed viscosity reads,
+    div v and curl v 8 B that it and the Balsara switch read."""
     x, v, m, h = disordered_particles(50, 3, seed=1)
     plain, plain_state = gas(x, v, m, h, physics(3), Precision.FLOAT32)
+    switch, switch_state = gas(x, v, m, h, physics(3, balsara=True), Precision.FLOAT32)
     recon, recon_state = gas(x, v, m, h, physics(3, reconstruct=True), Precision.FLOAT32)
-    assert plain_state.grad_v.shape[0] == 0 and recon_state.grad_v.shape[0] == 50
-    assert recon.bytes_per_particle() - plain.bytes_per_particle() == 36
+    assert plain_state.grad_v.shape[0] == plain_state.div_v.shape[0] == 0
+    assert switch_state.grad_v.shape[0] == 0 and switch_state.div_v.shape[0] == 50
+    assert recon_state.grad_v.shape[0] == recon_state.curl_v.shape[0] == 50
+    assert switch.bytes_per_particle() - plain.bytes_per_particle() == 8
+    assert recon.bytes_per_particle() - plain.bytes_per_particle() == 44
 
 
 def test_artificial_conductivity_matches_brute_force_and_conserves_energy():

@@ -22,9 +22,10 @@ OUTPUTS = ("h", "rho", "omega", "div_v", "curl_v", "h_reach", "pressure", "accel
 
 def converged(dim, mode, n=300, seed=11, **changes):
     """Disordered particles with h converged once (the grid's or the list's: the passes start
-    from where a run's step would), the list then built again over them; the scheme and
-    particles."""
+    from where a run's step would), the list then built again over them; the scheme (with the
+    Balsara switch, so that the density pass sums div v and curl v too) and particles."""
     x, v, m, h = disordered_particles(n, dim, seed)
+    changes = {"balsara": True, **changes}
     scheme, p = gas(x, v, m, h, physics(dim, neighbours=NeighbourMode(mode), **changes))
     for name in STAGES:
         scheme.stage(name)(p)
@@ -41,9 +42,8 @@ def converged(dim, mode, n=300, seed=11, **changes):
 
 
 def passes(scheme, p, stages=STAGES):
-    """The stages' passes as for an output (the density's with div v and curl v)."""
     for name in stages:
-        scheme.run_stage(scheme.stage(name), p, output=True)
+        scheme.stage(name)(p)
     return {name: getattr(p, name).numpy().copy() for name in OUTPUTS}
 
 

@@ -49,7 +49,8 @@ from .common import vector_maps, vector_type
 class Neighbours:
     grid: wp.uint64  # the hash grid (in "list" mode over the positions at the build)
     start: wp.array(dtype=wp.int32)  # CSR offsets of the rows' room, n + 1 ("list" mode)
-    count: wp.array(dtype=wp.int32)  # the candidates of each row, at most its room
+    count: wp.array(dtype=wp.int32)  # the candidates of each row (a full row's: all of them,
+    # more than its room where it outgrew it, and then not read)
     index: wp.array(dtype=wp.int32)  # the candidates, by particle
     capacity: int  # entries of index that hold rows
     skin: wp.float32  # the list radius less the pass radius, as a float32

@@ -8,9 +8,8 @@ bounded step and a fixed-point fallback where f' <= 0. The pass that meets the t
 rho, Omega_i = 1 + h_i / (d rho_i) sum_j m_j dW_ij/dh (Price 2012, eq. 31) and, at the final h,
 the velocity gradient (dv^a/dx^b)_i = -1 / (Omega_i rho_i) sum_j m_j v_ij^a d_b W_ij(h_i)
 (Price 2012, eq. 79), with div v its trace and |curl v| the length of its antisymmetric part
-(Monaghan 1992, eq. 4.5), summed only by the passes that need them (the step's where the
-viscosity reads them, the Balsara switch or the reconstruction; else an output's). The self
-term m_i W(0, h_i) is part of rho_i; it has no gradient.
+(Monaghan 1992, eq. 4.5), summed only where the viscosity reads them (the Balsara switch, the
+reconstruction). The self term m_i W(0, h_i) is part of rho_i; it has no gradient.
 Each pass records in ``h_reach[j]`` the largest h_i of any i whose support holds j, so the force
 loop of j finds every i that sees it (r < support max(h_i, h_j)); the max is order-independent.
 

@@ -11,7 +11,8 @@ from ..stages import FindNeighbours
 from .parameters import GasPhysics
 from .particles import FIELDS
 from .report import CRITERIA, report_functions, report_params
-from .stages import AdaptiveSummationDensity, GasForces, IdealGasEOS, failed_ids
+from .stages import (AdaptiveSummationDensity, GasForces, IdealGasEOS, failed_ids,
+                     velocity_sums)
 
 
 class GasScheme(Scheme):
@@ -30,7 +31,9 @@ class GasScheme(Scheme):
                               skin=physics.skin, rows="full")
         density = AdaptiveSummationDensity(model, physics, grid)
         stages = (grid, density, IdealGasEOS(model, physics), GasForces(model, physics, grid))
-        empty = frozenset() if physics.reconstruct else frozenset({"grad_v"})
+        sums = velocity_sums(physics)  # the fields of the velocity sums nothing else reads
+        empty = frozenset({"gradient": (), "div_curl": ("grad_v",),
+                           "none": ("grad_v", "div_v", "curl_v")}[sums])
         if mode != "list":
             empty |= {"x_build", "h_build"}
         super().__init__(physics, model, stages, empty)

@@ -24,19 +24,11 @@ class AdaptiveSummationDensity:
 
     def __init__(self, model: Model, physics: GasPhysics, neighbours: FindNeighbours):
         self.model, self.physics, self.search = model, physics, neighbours.search
-        sums = ("gradient" if physics.reconstruct else
-                "div_curl" if physics.balsara else "none")
-
-        def kernel(velocity):
-            return density_kernel(physics.smoothing, model.dim, model.scalar, velocity,
-                                  self.search.iterator)
-
-        #: the step's pass sums what the viscosity reads of the velocities; an output's
-        #: (:meth:`output`) div v and curl v too
-        self.kernel = kernel(sums)
-        self.output_kernel = kernel("div_curl") if sums == "none" else self.kernel
+        #: the pass sums what the viscosity reads of the velocities (nothing else reads them)
+        self.kernel = density_kernel(physics.smoothing, model.dim, model.scalar,
+                                     velocity_sums(physics), self.search.iterator)
         self.combine = max_kernel(model.scalar)
-        self.kernels = tuple(dict.fromkeys((self.kernel, self.output_kernel, self.combine)))
+        self.kernels = (self.kernel, self.combine)
         self.failed = wp.zeros(1, dtype=int, device=model.device)  # the scheme's flag replaces it
         T = model.scalar
         p = density_struct(T)()
@@ -51,24 +43,20 @@ class AdaptiveSummationDensity:
     def describe(self) -> str:
         ph = self.physics
         return (f"summation density, h = {ph.eta} (m/rho)^(1/d) by Newton iteration "
-                f"(tolerance {ph.h_tolerance}, at most {ph.h_max_iterations} passes), grad-h Omega, "
-                + ("velocity gradient (div v, curl v)" if ph.reconstruct else "div v, curl v"))
+                f"(tolerance {ph.h_tolerance}, at most {ph.h_max_iterations} passes), grad-h Omega"
+                + {"gradient": ", velocity gradient (div v, curl v)", "div_curl": ", div v, curl v",
+                   "none": ""}[velocity_sums(ph)])
 
-    def __call__(self, p, kernel=None) -> None:
+    def __call__(self, p) -> None:
         """Densities and h (and what the viscosity reads of the velocities); a failed iteration
         sets ``failed`` (the step report tells)."""
         reach = [p.h_reach, *self.reach_buffers]
         for buffer in reach:
             buffer.zero_()
-        self.model.launch(kernel or self.kernel, self.model.n,
+        self.model.launch(self.kernel, self.model.n,
                           [self.search.struct, p, self.params, PerWorker(reach), self.failed])
         for buffer in self.reach_buffers:
             self.model.launch(self.combine, self.model.n, [buffer, p.h_reach])
-
-    def output(self, p) -> None:
-        """The pass of an output (:meth:`warpsph.schemes.base.Scheme.refresh`): with div v and
-        curl v, whatever the viscosity reads."""
-        self(p, self.output_kernel)
 
     def failure(self, p, ids=None) -> SimulationError:
         """The error naming the particles whose iteration failed (host copies: only then), or
@@ -79,6 +67,15 @@ class AdaptiveSummationDensity:
         return SimulationError(
             f"smoothing-length iteration did not converge in {self.physics.h_max_iterations} "
             f"passes for {ids.size} particle(s), ids {ids[:10].tolist()}")
+
+
+def velocity_sums(physics: GasPhysics) -> str:
+    """What the density pass sums of the velocities (:func:`density_kernel`): the gradient for
+    the reconstructed viscosity, div v and curl v for the Balsara switch, else nothing (no
+    other pass, output or report reads them; they were 30 % of the pass in 3-D)."""
+    if physics.reconstruct:
+        return "gradient"
+    return "div_curl" if physics.balsara else "none"
 
 
 def failed_ids(p, among=None) -> np.ndarray:
