@@ -239,47 +239,37 @@ class NeighbourSearch:
         self.resuming = False  # the next build over x_build (a restart: where the run built)
         self.builds = 0
         self.count_passes = 0  # builds that counted their rows first
+        listed, halved = mode == "list", mode == "list" and not self.full
+        self.struct.start = wp.zeros(n + 1 if listed else 1, dtype=wp.int32, device=dev)
+        self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)  # (no entries yet)
+        self.struct.count = wp.zeros(n if listed else 0, dtype=wp.int32, device=dev)
+        self.struct.slab = wp.zeros(n if halved else 0, dtype=wp.int32, device=dev)
+        self.struct.rows = wp.zeros(2 * self.n_moving if halved else 0, dtype=wp.int32,
+                                    device=dev)
+        if not listed:
+            return
         kernels = list_kernels(T)
+        self.reserve_kernel = kernels.reserve
+        self.box = None  # the bins' cells (bin_box)
+        self.counts = wp.zeros(n + 1, dtype=wp.int32, device=dev)  # the scan's input
+        self.flags = wp.zeros(1, dtype=wp.int32, device=dev)  # a half row outgrew its room
+        #: whether ``struct.count`` holds the counts of the last build, in the particles'
+        #: present order (rooms are reserved from them)
+        self.counted = False
         if self.full:
-            self.reserve_kernel, self.fill_kernel = kernels.reserve, kernels.fill_full
-            self.box = None  # the bins' cells (bin_box)
+            self.fill_kernel = kernels.fill_full
             self.bins = [CellBins(0, n, T, dev, kernels.bins)]
-            self.counts = wp.zeros(n + 1, dtype=wp.int32, device=dev)
-            self.struct.start = wp.zeros(n + 1, dtype=wp.int32, device=dev)
-            self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
-            self.struct.count = wp.zeros(n, dtype=wp.int32, device=dev)
-            self.flags = wp.zeros(1, dtype=wp.int32, device=dev)
-            self.counted = False
-            self.struct.slab = wp.zeros(0, dtype=wp.int32, device=dev)
-            self.struct.rows = wp.zeros(0, dtype=wp.int32, device=dev)
-        elif mode == "list":
+        else:
             #: the list's build bins the moving and the fixed particles apart: a fixed row
             #: scans moving ones only (most candidates of a wall are walls: in 3-D they were
             #: 3/4 of the build), a moving row half the moving ones (warpsph.kernels.lists.fill)
-            self.slab_kernel, self.reserve_kernel = kernels.slabs, kernels.reserve
-            self.fill_kernel, bin_kernels = kernels.fill, kernels.bins
-            self.box = None  # the bins' cells (bin_box)
-            self.bins = [CellBins(0, self.n_moving, T, dev, bin_kernels),
-                         CellBins(self.n_moving, n - self.n_moving, T, dev, bin_kernels)]
-            self.counts = wp.zeros(n + 1, dtype=wp.int32, device=dev)
-            self.struct.start = wp.zeros(n + 1, dtype=wp.int32, device=dev)
-            self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
-            self.flags = wp.zeros(1, dtype=wp.int32, device=dev)  # a row outgrew its room
-            #: whether ``struct.count`` holds the counts of the last build, in the particles'
-            #: present order (rooms are reserved from them)
-            self.counted = False
-            self.struct.count = wp.zeros(n, dtype=wp.int32, device=dev)
+            self.slab_kernel, self.fill_kernel = kernels.slabs, kernels.fill
+            self.bins = [CellBins(0, self.n_moving, T, dev, kernels.bins),
+                         CellBins(self.n_moving, n - self.n_moving, T, dev, kernels.bins)]
             self.struct.skin = float(skin)
-            self.struct.slab = wp.zeros(n, dtype=wp.int32, device=dev)
-            # the radix sort's keys and values, twice the moving rows (its scratch space)
+            # the radix sort's keys and values (struct.rows), twice the moving rows (its
+            # scratch space)
             self.row_keys = wp.zeros(2 * self.n_moving, dtype=wp.int64, device=dev)
-            self.struct.rows = wp.zeros(2 * self.n_moving, dtype=wp.int32, device=dev)
-        else:
-            self.struct.start = wp.zeros(1, dtype=wp.int32, device=dev)  # no entries
-            self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)
-            self.struct.count = wp.zeros(0, dtype=wp.int32, device=dev)
-            self.struct.slab = wp.zeros(0, dtype=wp.int32, device=dev)
-            self.struct.rows = wp.zeros(0, dtype=wp.int32, device=dev)
 
     @property
     def iterator(self) -> str:

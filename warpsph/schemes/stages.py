@@ -58,9 +58,10 @@ class FindNeighbours:
             return (f"full Verlet list: on each row every particle within (support + skin / 2) "
                     f"max(h, h_reach) + skin / 2 h_min (skin {self.search.skin_h:g} h), in the "
                     "order of the build's cells (half the grid's edge); a pass past a row's reach, "
-                    "or a row beyond the capacity, scans those cells (the same sums); rebuilt "
-                    "when a particle may have moved half the skin's length, when a pass reached "
-                    "past a row, after a sort by cell or a new grid cell")
+                    "a row beyond the capacity or one that outgrew its room scans those cells "
+                    "(the same sums); rebuilt when a particle may have moved half the skin's "
+                    "length, when a pass reached past a row, after a sort by cell or a new grid "
+                    "cell")
         if self.search.mode == "list":
             return (f"half Verlet list of the neighbours within the support "
                     f"{self.search.radius:.4g} + a skin {self.search.skin:.4g} (CSR built over "
