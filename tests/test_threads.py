@@ -52,6 +52,47 @@ def test_two_threads_are_bit_identical_to_one(tmp_path, scene_name, sets, precis
                 assert np.array_equal(values, two[group][name]), (group, name)
 
 
+@pytest.mark.skipif(DEVICE != "cpu", reason="graphs per CPU thread")
+@pytest.mark.parametrize("scene_name,sets", [
+    ("sedov", ["dim=2", "n=50", "t_end=0.02"]),  # a full list, per-thread h_reach buffers
+    ("dam-break", ["t_end=0.05"]),  # a half list, slabs of two colours
+])
+def test_steps_replayed_from_graphs_are_bit_identical_to_eager_steps(tmp_path, scene_name,
+                                                                      sets):
+    """On the CPU a step over a Verlet list is recorded once as one graph per thread and
+    replayed (warpsph.thread_graphs); the same run stepped eagerly, every launch from Python,
+    ends in the same state bit for bit."""
+    from warpsph.io.outdir import prepare_output_dir
+    from warpsph.runner import Simulation
+
+    scene = load_scene(scene_name)
+    params = apply_overrides(scene.defaults(), sets)
+    finals, replays = [], []
+    for graphs in (True, False):
+        out = tmp_path / f"graphs-{graphs}"
+        options = RunOptions(device=DEVICE, quiet=True, outputs=1, threads=2)
+        sim = Simulation(scene, params, scene.build(params), options,
+                         prepare_output_dir(out, overwrite=False))
+        if graphs:
+            step_graph = sim.graph
+            launch = step_graph.launch
+            replayed = []
+            step_graph.launch = lambda: (replayed.append(not sim.scheme.neighbours.stale),
+                                         launch())
+        else:
+            sim.graph = None
+        assert sim.run().ok
+        if graphs:
+            replays = replayed
+        finals.append(read_snapshot(out / "snapshots" / "snapshot_00001.h5")[1])
+    assert sum(replays) > len(replays) // 2  # most steps were replays
+    graphed, eager = finals
+    for group in eager:
+        if group.startswith("PartType"):
+            for name, values in eager[group].items():
+                assert np.array_equal(values, graphed[group][name]), (group, name)
+
+
 def test_a_run_builds_each_module_for_its_launches_block_size_only(tmp_path):
     """``Simulation.compile`` loads every module for the block size the run's launches use (1
     on the CPU, Warp's default there; the module's default on CUDA): a load for the module's

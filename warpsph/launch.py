@@ -38,6 +38,9 @@ MIN_CHUNK = 1024
 #: The same for streaming kernels (a few loads and stores per particle: the sort's gathers, the
 #: step report): split at 6518 particles, the sort took 5x as long on 2 threads as on 1.
 STREAMING_CHUNK = 65536
+#: The smallest chunk of a streaming kernel in a step replayed as one graph per thread
+#: (warpsph.thread_graphs), where a split costs two native barriers, not a hand-off
+GRAPH_CHUNK = 2048
 
 
 def pair_loop_chunk(dim: int) -> int:
@@ -185,6 +188,23 @@ class Launcher:
         #: (kernel, start, count, workers, site) -> (argument key, arguments,
         #: launches[worker][chunk])
         self._recorded: dict = {}
+        self._recording = None  # a capture's (warpsph.thread_graphs.Recording)
+
+    def capture(self, block):
+        """``block()``'s launches recorded (not run) as one CPU graph per thread, with barriers
+        around each split launch: a :class:`warpsph.thread_graphs.ThreadGraphs` to replay."""
+        from .thread_graphs import Recording, ThreadGraphs
+
+        recording = Recording(self.threads, self.device)
+        self._recording = recording
+        wp.capture_begin(device=self.device)
+        try:
+            block()
+            recording.finish()
+        finally:
+            self._recording = None
+            graph = wp.capture_end(device=self.device)
+        return ThreadGraphs(graph, recording)
 
     def workers(self, count: int, per_item: int = 1, min_chunk: int = 0) -> int:
         """How many threads a launch over ``count`` items of ``per_item`` particles runs on, in
@@ -202,6 +222,13 @@ class Launcher:
         so that each keeps its own recording."""
         if count <= 0:
             return
+        if self._recording is not None:  # a capture (warpsph.thread_graphs)
+            min_chunk = min(min_chunk, GRAPH_CHUNK)
+            workers = self.workers(count, per_item, min_chunk) if split else 1
+            self._recording.launch(kernel, self.ranges(start, count, workers, per_item, min_chunk),
+                                   workers, lambda k: [a.values[k] if isinstance(a, PerWorker)
+                                                       else a for a in args])
+            return
         workers = self.workers(count, per_item, min_chunk) if split else 1
         launches = self.recorded(kernel, count, args, start, workers, per_item, min_chunk, site)
         taken = itertools.count()  # next() is atomic under the GIL
@@ -218,6 +245,15 @@ class Launcher:
             return
         _crew(self.threads).run(work, workers)
 
+    def ranges(self, start: int, count: int, workers: int, per_item: int,
+               min_chunk: int) -> list[tuple[int, int]]:
+        """The chunks of a launch over ``workers`` threads: up to CHUNKS_PER_THREAD a thread,
+        each of at least the minimum chunk."""
+        parts = 1 if workers == 1 else min(workers * self.CHUNKS_PER_THREAD,
+                                           count * per_item // max(min_chunk, self.min_chunk),
+                                           count)
+        return chunks(start, start + count, parts)
+
     def recorded(self, kernel, count: int, args: list, start: int, workers: int,
                  per_item: int, min_chunk: int = 0, site: str = "") -> list[list]:
         """The launches of every chunk for every worker, recorded once per argument list."""
@@ -228,10 +264,7 @@ class Launcher:
             return entry[2]  # the very same arguments (as most launches of a step pass)
         key = tuple(_arg_key(a) for a in args)
         if entry is None or entry[0] != key:
-            parts = 1 if workers == 1 else min(workers * self.CHUNKS_PER_THREAD,
-                                               count * per_item
-                                               // max(min_chunk, self.min_chunk), count)
-            ranges = chunks(start, start + count, parts)
+            ranges = self.ranges(start, count, workers, per_item, min_chunk)
             launches = []
             for worker in range(workers):
                 worker_args = [a.values[worker] if isinstance(a, PerWorker) else a for a in args]

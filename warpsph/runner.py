@@ -6,7 +6,8 @@
            guard's statistics, the diagnostics, the probes, the next dt and whether it lands
            on an output); sort every K steps; at an output: refresh, report, frame, snapshot
 The step stays on the device: on CUDA the step and its report are captured once as a CUDA graph
-and replayed until the grid changes. A Ctrl-C finishes the current step and writes
+and replayed until the grid changes; on several CPU threads, over a Verlet list, as one graph
+per thread (warpsph.thread_graphs). A Ctrl-C finishes the current step and writes
 ``snapshots/interrupted_step_NNNNNNN.h5``, from which ``--restart`` continues exactly (the
 regular outputs keep their numbers).
 """
@@ -36,6 +37,7 @@ from .io.outdir import prepare_output_dir
 from .io.report import CsvTable
 from .io.snapshot import write_snapshot
 from .io.vtk import FrameWriter
+from .kernels.barrier import barrier
 from .launch import available_cores
 from .ordering import MemoryOrder
 from .parallel.comm import Ranks, local_rank, local_size, world
@@ -120,17 +122,40 @@ def make_model(setup: SceneSetup, options: RunOptions, ranks: Ranks = Ranks()) -
                  device=device, n_fluid=ic.n_fluid, threads=threads)
 
 
+class CudaGraph:
+    """A block of launches captured as a CUDA graph."""
+
+    def __init__(self, device: str, block):
+        with wp.ScopedCapture(device=device) as capture:
+            block()  # recorded, not run
+        self.graph = capture.graph
+
+    def launch(self) -> None:
+        wp.capture_launch(self.graph)
+
+
 class StepGraph:
-    """On CUDA: a step, the clock's advance and the step report captured once as a graph and
-    replayed while nothing forces a new one (a grid that changed its cells or grew, a
-    neighbour struct that was replaced). A step that rebuilds a neighbour list runs eagerly.
-    Kept off the CPU: Warp's CPU graph (APIC) saved only ~0.1 ms a step at 3000 particles and
-    its replay was not bit-identical to eager stepping."""
+    """A step, the clock's advance and the step report recorded once and replayed while
+    nothing forces a new recording (a grid that changed its cells or grew, a neighbour struct
+    that was replaced): on CUDA as a CUDA graph; on the CPU, with several threads and a Verlet
+    list, as one graph per thread (warpsph.thread_graphs: one hand-off a step instead of one a
+    split launch). A step that rebuilds the neighbour list runs eagerly (so does every step over
+    the grid, which a CPU graph cannot rebuild)."""
 
     def __init__(self, sim: Simulation):
         self.sim = sim
         self.graph = None
         self.struct = None  # the neighbour struct the graph was captured with
+        model = sim.model
+        cuda = wp.get_device(model.device).is_cuda
+        self.capture = ((lambda block: CudaGraph(model.device, block)) if cuda
+                        else model.launch.capture)
+
+    @staticmethod
+    def wanted(sim: Simulation) -> bool:
+        """Whether a run records its steps: on one rank (several exchange ghosts on the host
+        within a step)."""
+        return not sim.ranks.parallel
 
     def invalidate(self) -> None:
         self.graph = None
@@ -147,10 +172,8 @@ class StepGraph:
             self.eager()
             return
         if self.graph is None or neighbours.struct is not self.struct:
-            with wp.ScopedCapture(device=self.sim.model.device) as capture:
-                self.eager()  # recorded, not run, on CUDA
-            self.graph, self.struct = capture.graph, neighbours.struct
-        wp.capture_launch(self.graph)
+            self.graph, self.struct = self.capture(self.eager), neighbours.struct
+        self.graph.launch()
 
 
 class Simulation:
@@ -188,8 +211,7 @@ class Simulation:
             self.particles = self.scheme.allocate(ic)
             self.order = MemoryOrder(self.scheme, self.order_cell, options.reorder_every)
             self.report = StepReport(self.scheme, setup.probes, setup.obstacles)
-        cuda = wp.get_device(options.device).is_cuda
-        self.graph = StepGraph(self) if cuda and not self.ranks.parallel else None
+        self.graph = StepGraph(self) if StepGraph.wanted(self) else None
         self.frames = FrameWriter(self.out_dir)
         self.diagnostics = Diagnostics(self.out_dir / "diagnostics.csv", self.scheme.conservation)
         self.snapshots_dir = self.out_dir / "snapshots"
@@ -396,6 +418,8 @@ class Simulation:
         """Load (compiling where not cached) every Warp module the run launches."""
         device = wp.get_device(self.model.device)
         kernels = self.scheme.kernels + self.report.kernels + self.order.kernels
+        if self.graph is not None and device.is_cpu:
+            kernels.append(barrier)
         # a CPU launch runs a module built for blocks of 1 thread (Warp's default there), not
         # the module's default of 256, which a plain load() would build in vain
         block_dim = 1 if device.is_cpu else None

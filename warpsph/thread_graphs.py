@@ -1,0 +1,161 @@
+"""A step's launches as one CPU graph per thread, replayed on every thread at once.
+
+A launch split over Python threads costs about 0.12 ms of hand-off here (the helper woken, the
+GIL changing hands twice: benchmarks/RESULTS.md), so a step of a few milliseconds gained little
+on 2 threads (the main job: 1.2x), and its many small launches were not split at all. Warp
+records CPU launches into a graph (its APIC capture, ``wp.capture_begin(device="cpu")``) and
+replays them natively, in one call that releases the GIL. So the step is recorded once as one
+graph per thread (:meth:`warpsph.launch.Launcher.capture`): thread k's graph holds every
+``workers``-th chunk, from the k-th, of each split launch (the chunks the Launcher cuts when it
+runs it eagerly), with a :mod:`barrier <warpsph.kernels.barrier>` before and after it; thread 0's graph also holds
+every launch that is not split (and whatever the step launched outside the Launcher: the
+report's finish, memsets), in program order. The threads replay their graphs at the same time:
+one hand-off a step (waking the helpers), native spins at the barriers.
+
+A split launch's chunks write disjoint particles (or per-thread buffers: thread k's chunk
+gets the k-th), exactly as when the Launcher runs them eagerly, so a replay gives every
+particle the same result as eager stepping, on any number of threads.
+"""
+
+from __future__ import annotations
+
+import functools
+import threading
+
+import warp as wp
+
+from .kernels.barrier import barrier
+
+#: spins of a barrier before it gives up on the other threads (seconds of spinning)
+SPIN_LIMIT = 1 << 34
+
+
+class Recording:
+    """What :meth:`warpsph.launch.Launcher.capture` collects while thread 0's graph records:
+    the other threads' chunks and the barriers, in order."""
+
+    def __init__(self, threads: int, device: str):
+        self.threads, self.device = threads, device
+        #: thread k's launches (kernel, dim, inputs) and barriers (their targets), k >= 1
+        self.ops: list[list] = [[] for _ in range(threads)]
+        self.barriers = 0
+        self.counter = wp.zeros(1, dtype=wp.int32, device=device)
+        self.timed_out = wp.zeros(1, dtype=wp.int32, device=device)
+
+    def arrive(self, target: int, wait: bool) -> None:
+        """Record one arrival at the barrier whose counter reaches ``target`` (``wait``: and the
+        wait for it)."""
+        wp.launch(barrier, 1, inputs=[self.counter, target, int(wait), SPIN_LIMIT,
+                                      self.timed_out], device=self.device)
+
+    def barrier(self) -> None:
+        self.barriers += 1
+        target = self.threads * self.barriers
+        self.arrive(target, wait=True)
+        for ops in self.ops[1:]:
+            ops.append(target)
+
+    def launch(self, kernel, ranges: list[tuple[int, int]], workers: int, inputs_of) -> None:
+        """``kernel`` over the chunks ``ranges``, chunk c on thread c mod ``workers``
+        (``inputs_of(k)``: thread k's arguments after the offset); dealt out in turn, not cut
+        in ``workers`` halves, so that a launch whose work lies in one part of its range (the
+        slabs of one colour: warpsph.kernels.lists) still shares it. A launch on one thread has
+        no barriers."""
+        if workers > 1:
+            self.barrier()
+        for c, (offset, size) in enumerate(ranges):
+            k = c % workers
+            inputs = [offset, *inputs_of(k)]
+            if k == 0:
+                wp.launch(kernel, dim=size, inputs=inputs, device=self.device)
+            else:
+                self.ops[k].append((kernel, size, inputs))
+        if workers > 1:
+            self.barrier()
+
+    def finish(self) -> None:
+        """The last barrier: thread 0 waits for every thread, the others only arrive (none is
+        left spinning when the counter is zeroed for the next replay). One thread needs none."""
+        if self.threads == 1:
+            return
+        self.barriers += 1
+        self.arrive(self.threads * self.barriers, wait=True)
+        for ops in self.ops[1:]:
+            ops.append(-self.threads * self.barriers)
+
+
+class ThreadGraphs:
+    """The graphs of one recorded block, one per thread: :meth:`launch` replays them."""
+
+    def __init__(self, graph, recording: Recording):
+        self.recording = recording
+        device = recording.device
+        self.graphs = [graph]
+        for ops in recording.ops[1:]:
+            wp.capture_begin(device=device)
+            try:
+                for op in ops:
+                    if isinstance(op, int):  # a barrier; negative: the last, arrive only
+                        recording.arrive(abs(op), wait=op > 0)
+                    else:
+                        kernel, size, inputs = op
+                        wp.launch(kernel, dim=size, inputs=inputs, device=device)
+            finally:
+                self.graphs.append(wp.capture_end(device=device))
+        self._timed_out = recording.timed_out.numpy()  # a view on the CPU
+
+    @property
+    def launches(self) -> int:
+        """Launches on the other threads (for tests: whether the block was split at all)."""
+        return sum(not isinstance(op, int) for ops in self.recording.ops[1:] for op in ops)
+
+    def launch(self) -> None:
+        if len(self.graphs) == 1:
+            wp.capture_launch(self.graphs[0])
+            return
+        self.recording.counter.zero_()
+        replayers = _replayers(len(self.graphs))
+        replayers.start(self.graphs)
+        wp.capture_launch(self.graphs[0])
+        if self._timed_out[0]:
+            self.recording.timed_out.zero_()
+            errors = replayers.errors
+            raise RuntimeError("a helper thread did not reach a barrier of the step's graphs"
+                               + (f": {errors[-1]!r}" if errors else ""))
+
+
+class _Replayers:
+    """Helper threads 1..n-1 that replay their graphs when :meth:`start` says. Nobody joins
+    them: thread 0's replay ends at a barrier every helper has reached after its last launch."""
+
+    def __init__(self, threads: int):
+        self._woken = threading.Condition()
+        self._generation = 0
+        self._graphs: list = []
+        self.errors: list[BaseException] = []
+        for k in range(1, threads):
+            threading.Thread(target=self._serve, args=(k,), daemon=True,
+                             name=f"warpsph-replay-{k}").start()
+
+    def _serve(self, k: int) -> None:
+        seen = 0
+        while True:
+            with self._woken:
+                self._woken.wait_for(lambda: self._generation != seen)
+                seen, graphs = self._generation, self._graphs
+            try:
+                wp.capture_launch(graphs[k])
+            except BaseException as err:  # thread 0 times out at the next barrier and raises
+                self.errors.append(err)
+
+    def start(self, graphs: list) -> None:
+        with self._woken:
+            self._graphs = graphs
+            self._generation += 1
+            self._woken.notify_all()
+
+
+@functools.cache
+def _replayers(threads: int) -> _Replayers:
+    return _Replayers(threads)
+
