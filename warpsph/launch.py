@@ -199,6 +199,7 @@ class Launcher:
         self._recording = recording
         wp.capture_begin(device=self.device)
         try:
+            recording.begin()
             block()
             recording.finish()
         finally:

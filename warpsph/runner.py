@@ -37,7 +37,7 @@ from .io.outdir import prepare_output_dir
 from .io.report import CsvTable
 from .io.snapshot import write_snapshot
 from .io.vtk import FrameWriter
-from .kernels.barrier import barrier
+from .kernels import sync
 from .launch import available_cores
 from .ordering import MemoryOrder
 from .parallel.comm import Ranks, local_rank, local_size, world
@@ -419,7 +419,7 @@ class Simulation:
         device = wp.get_device(self.model.device)
         kernels = self.scheme.kernels + self.report.kernels + self.order.kernels
         if self.graph is not None and device.is_cpu:
-            kernels.append(barrier)
+            kernels += sync.KERNELS
         # a CPU launch runs a module built for blocks of 1 thread (Warp's default there), not
         # the module's default of 256, which a plain load() would build in vain
         block_dim = 1 if device.is_cpu else None
