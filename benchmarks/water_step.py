@@ -1,6 +1,8 @@
 """The main job's step (the 2-D dam break at its defaults, 6518 particles) taken apart: time per
 step of each stage, of the step report and of the host, with the Verlet list and with the
-grid, on 1 and 2 threads; and the memory per particle of each mode.
+grid, on 1 and 2 threads, stepped eagerly (every launch from Python); the time per step of the
+run as it runs, its steps over the list replayed from graphs (warpsph.thread_graphs: the
+stages' times are not seen there); and the memory per particle of each mode.
 
     python benchmarks/water_step.py [--scene dam-break] [--t-end 0.1] [--repeat 3]
                                     [--set dx=0.02 ...] [--out benchmarks/RESULTS.md]
@@ -48,7 +50,7 @@ class Timed:
         return out
 
 
-def run(scene_name: str, sets: list[str], threads: int) -> dict:
+def run(scene_name: str, sets: list[str], threads: int, graphs: bool) -> dict:
     scene = load_scene(scene_name)
     params = apply_overrides(scene.defaults(), sets)
     setup = scene.build(params)
@@ -56,6 +58,8 @@ def run(scene_name: str, sets: list[str], threads: int) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         out = prepare_output_dir(Path(tmp) / "run", False)
         sim = Simulation(scene, params, setup, options, out)
+        if not graphs:
+            sim.graph = None  # every step eager: the stages' timers see them all
         spent = collections.Counter()
         sim.scheme.stages = tuple(Timed(s, s.name, spent) for s in sim.scheme.stages)
         sim.report.reduce = Timed(sim.report.reduce, "report (device)", spent)
@@ -85,18 +89,24 @@ def main() -> None:
     args = parser.parse_args()
     wp.config.log_level = wp.LOG_WARNING
     wp.init()
-    modes = {"list": ["neighbours=list"], "grid": ["neighbours=grid"]}
+    modes = {"list": (["neighbours=list"], False), "list, graphs": (["neighbours=list"], True),
+             "grid": (["neighbours=grid"], False)}
     best = {}
     for _ in range(args.repeat):
-        for mode, sets in modes.items():
+        for mode, (sets, graphs) in modes.items():
             for threads in (1, 2):
-                r = run(args.scene, [*args.sets, *sets, f"t_end={args.t_end}"], threads)
+                r = run(args.scene, [*args.sets, *sets, f"t_end={args.t_end}"], threads, graphs)
+                r["graphs"] = graphs
                 key = (mode, threads)
                 if key not in best or r["total_ms"] < best[key]["total_ms"]:
                     best[key] = r
     names = sorted({k for r in best.values() for k in r["stages"]})
-    rows = [[mode, threads, r["steps"], f"{r['total_ms']:.2f}",
-             *(f"{r['stages'].get(k, 0.0):.3f}" for k in names), f"{r['host_ms']:.2f}",
+    def cells(r):  # a replayed step's stages are not timed
+        if r["graphs"]:
+            return ["-"] * (len(names) + 1)
+        return [*(f"{r['stages'].get(k, 0.0):.3f}" for k in names), f"{r['host_ms']:.2f}"]
+
+    rows = [[mode, threads, r["steps"], f"{r['total_ms']:.2f}", *cells(r),
              f"{r['bytes']} + {r['list_bytes']:.0f}"] for (mode, threads), r in best.items()]
     lines = table(["mode", "threads", "steps", "ms per step", *names, "host ms",
                    "bytes/particle (fields + list)"], rows)
@@ -107,8 +117,9 @@ def main() -> None:
         write_section(args.out, f"water-step-{args.scene}", [
             f"## The water step taken apart: {args.scene}, {n} particles (`water_step.py`)", "",
             f"Machine: {machine()}. Command: `{command}` ({time.strftime('%Y-%m-%d')}). Time per "
-            "step of each stage (ms, best of the repeats), the rest of the step's wall time "
-            "being the host's; the memory of the particles' fields and of the Verlet list "
+            "step of each stage (ms, best of the repeats), every step eager, the rest of the "
+            "step's wall time being the host's; \"list, graphs\": the run as it runs, its steps "
+            "over the list replayed from one graph per thread (their stages not seen); the memory of the particles' fields and of the Verlet list "
             "(its rows with their room, starts, counts, slabs and visiting order).",
             "", *lines, ""])
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import warp as wp
 
 from .kernels.integrate import STEPS, integrate_kernels
+from .launch import STREAMING_CHUNK
 from .particles import Model
 
 
@@ -47,17 +48,17 @@ class Leapfrog:
 
     def drift(self, p, step: str = "half") -> None:
         """x += ``step`` (a name of STEPS) v."""
-        self.model.launch(self._drift, self.n, [p.v, self.dt, STEPS[step], p.x], split=False)
+        self.model.launch(self._drift, self.n, [p.v, self.dt, STEPS[step], p.x], min_chunk=STREAMING_CHUNK)
 
     def predict(self, p, step: str = "half") -> None:
         """v_pred = v + ``step`` a and the same for the integrated scalar."""
         q, dq, q_pred = (getattr(p, name) for name in self.integrated)
         self.model.launch(self._predict, self.n,
                           [p.v, p.accel, q, dq, self.dt, STEPS[step], p.v_pred, q_pred],
-                          split=False)
+                          min_chunk=STREAMING_CHUNK)
 
     def kick(self, p) -> None:
         """v += dt a and the same for the integrated scalar."""
         q, dq, _ = (getattr(p, name) for name in self.integrated)
         self.model.launch(self._kick, self.n, [p.accel, dq, self.dt, STEPS["full"], p.v, q],
-                          split=False)
+                          min_chunk=STREAMING_CHUNK)

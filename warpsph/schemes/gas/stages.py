@@ -105,7 +105,7 @@ class IdealGasEOS:
 
     def __call__(self, p) -> None:
         self.model.launch(self.kernel, self.model.n, [p, self.model.scalar(self.gamma)],
-                          split=False)
+                          min_chunk=STREAMING_CHUNK)
 
 
 class GasForces:

@@ -46,7 +46,7 @@ class TaitEOS(_WaterStage):
                 f"rho0 = {ph.rho0:g}")
 
     def __call__(self, p) -> None:
-        self.model.launch(self.kernel, self.model.n_moving, [p, self.params], split=False)
+        self.model.launch(self.kernel, self.model.n_moving, [p, self.params], min_chunk=STREAMING_CHUNK)
 
 
 class _NeighbourStage(_WaterStage):
