@@ -72,18 +72,18 @@ def test_a_replay_on_two_threads_gives_what_eager_launches_give():
 
 
 def test_a_thread_that_never_arrives_makes_the_replay_fail(monkeypatch):
+    monkeypatch.setattr(thread_graphs, "SPIN_LIMIT", 1000)
+    launcher = Launcher(DEVICE, threads=2)
+    x, y, buffers = arrays()
+    graphs = launcher.capture(lambda: block(launcher, x, y, buffers))
+
     class Absent:  # helpers that never replay theirs
-        go = wp.zeros(1, dtype=wp.int32, device=DEVICE)
-        done = wp.zeros(2, dtype=wp.int32, device=DEVICE)
         errors = [RuntimeError("helper gone")]
 
         def start(self, graphs):
             pass
 
-    monkeypatch.setattr(thread_graphs, "SPIN_LIMIT", 1000)
-    monkeypatch.setattr(thread_graphs, "_replayers", lambda threads, device: Absent())
-    launcher = Launcher(DEVICE, threads=2)
-    x, y, buffers = arrays()
-    graphs = launcher.capture(lambda: block(launcher, x, y, buffers))
+    monkeypatch.setattr(thread_graphs, "_replayers", lambda threads: Absent())
     with pytest.raises(RuntimeError, match="did not reach a barrier.*helper gone"):
         graphs.launch()
+    assert graphs.recording.timed_out.numpy()[0] == 0  # cleared: the next replay may pass

@@ -199,7 +199,6 @@ class Launcher:
         self._recording = recording
         wp.capture_begin(device=self.device)
         try:
-            recording.begin()
             block()
             recording.finish()
         finally:

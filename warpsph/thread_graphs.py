@@ -9,10 +9,10 @@ graph per thread (:meth:`warpsph.launch.Launcher.capture`): thread k's graph hol
 ``workers``-th chunk, from the k-th, of each split launch (the chunks the Launcher cuts when it
 runs it eagerly), with a :func:`barrier <warpsph.kernels.sync.barrier>` before and after it;
 thread 0's graph also holds every launch that is not split (and whatever the step launched
-outside the Launcher: the report's finish, memsets), in program order. The threads replay their
-graphs at the same time, meeting at the barriers by native spins. A helper, through its replay,
-lingers a little (natively) for thread 0 to begin the next one, and then begins it without
-being woken: consecutive replays cost no hand-off at all.
+outside the Launcher: the report's finish, memsets), in program order. The threads replay
+their graphs at the same time: one hand-off a step (waking the helpers), native spins (then
+yields) at the barriers. (A helper that lingered natively after its replay, to begin the next
+without being woken, saved nothing in the main job and kept its core busy between steps.)
 
 A split launch's chunks write disjoint particles (or per-thread buffers: thread k's chunk
 gets the k-th), exactly as when the Launcher runs them eagerly, so a replay gives every
@@ -28,11 +28,11 @@ import warp as wp
 
 from .kernels import sync
 
-#: spins of a barrier before it gives up on the other threads (seconds of spinning)
-SPIN_LIMIT = 1 << 34
-#: spins a helper lingers after its replay for the next (a millisecond or two: longer than
-#: the host's work between two steps, 0.2-0.3 ms in the main job)
-LINGER = 1 << 20
+#: looks of a barrier at its counter before it yields its core at each (a few microseconds),
+#: and before it gives up on the other threads (tens of seconds, yielding)
+SPINS = 1 << 12
+SPIN_LIMIT = 1 << 26
+_YIELD = sync.yield_pointer()
 
 
 class Recording:
@@ -46,18 +46,12 @@ class Recording:
         self.barriers = 0
         self.counter = wp.zeros(1, dtype=wp.int32, device=device)
         self.timed_out = wp.zeros(1, dtype=wp.int32, device=device)
-        self.replayers = _replayers(threads, device) if threads > 1 else None
-
-    def begin(self) -> None:
-        """Thread 0's first launch, once its graph records: the count of its replays."""
-        if self.replayers is not None:
-            wp.launch(sync.start, 1, inputs=[self.replayers.go], device=self.device)
 
     def arrive(self, target: int, wait: bool) -> None:
         """Record one arrival at the barrier whose counter reaches ``target`` (``wait``: and the
         wait for it)."""
-        wp.launch(sync.barrier, 1, inputs=[self.counter, target, int(wait), SPIN_LIMIT,
-                                           self.timed_out], device=self.device)
+        wp.launch(sync.barrier, 1, inputs=[self.counter, target, int(wait), SPINS, SPIN_LIMIT,
+                                           _YIELD, self.timed_out], device=self.device)
 
     def barrier(self) -> None:
         self.barriers += 1
@@ -94,30 +88,25 @@ class Recording:
         for ops in self.ops[1:]:
             ops.append(-self.threads * self.barriers)
 
-    def helper_graph(self, k: int):
-        """Helper k's graph: its count of replays, its launches and barriers, the linger."""
-        device, go, done = self.device, self.replayers.go, self.replayers.done
-        wp.capture_begin(device=device)
-        try:
-            wp.launch(sync.started, 1, inputs=[done, k], device=device)
-            for op in self.ops[k]:
-                if isinstance(op, int):  # a barrier; negative: the last, arrive only
-                    self.arrive(abs(op), wait=op > 0)
-                else:
-                    kernel, size, inputs = op
-                    wp.launch(kernel, dim=size, inputs=inputs, device=device)
-            wp.launch(sync.linger, 1, inputs=[go, done, k, LINGER], device=device)
-        finally:
-            graph = wp.capture_end(device=device)
-        return graph
-
 
 class ThreadGraphs:
     """The graphs of one recorded block, one per thread: :meth:`launch` replays them."""
 
     def __init__(self, graph, recording: Recording):
         self.recording = recording
-        self.graphs = [graph] + [recording.helper_graph(k) for k in range(1, recording.threads)]
+        device = recording.device
+        self.graphs = [graph]
+        for ops in recording.ops[1:]:
+            wp.capture_begin(device=device)
+            try:
+                for op in ops:
+                    if isinstance(op, int):  # a barrier; negative: the last, arrive only
+                        recording.arrive(abs(op), wait=op > 0)
+                    else:
+                        kernel, size, inputs = op
+                        wp.launch(kernel, dim=size, inputs=inputs, device=device)
+            finally:
+                self.graphs.append(wp.capture_end(device=device))
         self._timed_out = recording.timed_out.numpy()  # a view on the CPU
 
     @property
@@ -126,11 +115,11 @@ class ThreadGraphs:
         return sum(not isinstance(op, int) for ops in self.recording.ops[1:] for op in ops)
 
     def launch(self) -> None:
-        replayers = self.recording.replayers
-        if replayers is None:
+        if len(self.graphs) == 1:
             wp.capture_launch(self.graphs[0])
             return
         self.recording.counter.zero_()
+        replayers = _replayers(len(self.graphs))
         replayers.start(self.graphs)
         wp.capture_launch(self.graphs[0])
         if self._timed_out[0]:
@@ -141,19 +130,12 @@ class ThreadGraphs:
 
 
 class _Replayers:
-    """Helper threads 1..n-1 that replay their graphs of each replay :meth:`start` begins.
-    Nobody joins them: thread 0's replay ends at a barrier every helper has reached after its
-    last launch. ``go[0]`` counts thread 0's replays (its graph's first launch), ``done[k]``
-    helper k's (its graph's first launch); a helper that sees ``go`` ahead of its own count
-    when its replay ends (it lingers for it) starts the next at once, else it sleeps until
-    :meth:`start` wakes it."""
+    """Helper threads 1..n-1 that replay their graphs when :meth:`start` says. Nobody joins
+    them: thread 0's replay ends at a barrier every helper has reached after its last launch."""
 
-    def __init__(self, threads: int, device: str):
-        self.go = wp.zeros(1, dtype=wp.int32, device=device)
-        self.done = wp.zeros(threads, dtype=wp.int32, device=device)
-        self._go = self.go.numpy()  # views on the CPU
+    def __init__(self, threads: int):
         self._woken = threading.Condition()
-        self._started = 0  # replays begun by start(), as thread 0's Python counts them
+        self._generation = 0
         self._graphs: list = []
         self.errors: list[BaseException] = []
         for k in range(1, threads):
@@ -161,13 +143,11 @@ class _Replayers:
                              name=f"warpsph-replay-{k}").start()
 
     def _serve(self, k: int) -> None:
-        replays = 0
+        seen = 0
         while True:
-            if self._go[0] <= replays:  # thread 0 has not begun the next one: sleep
-                with self._woken:
-                    self._woken.wait_for(lambda: self._started > replays)
-            graphs = self._graphs  # set before thread 0's replay began
-            replays += 1
+            with self._woken:
+                self._woken.wait_for(lambda: self._generation != seen)
+                seen, graphs = self._generation, self._graphs
             try:
                 wp.capture_launch(graphs[k])
             except BaseException as err:  # thread 0 times out at the next barrier and raises
@@ -176,10 +156,11 @@ class _Replayers:
     def start(self, graphs: list) -> None:
         with self._woken:
             self._graphs = graphs
-            self._started += 1
+            self._generation += 1
             self._woken.notify_all()
 
 
 @functools.cache
-def _replayers(threads: int, device: str) -> _Replayers:
-    return _Replayers(threads, device)
+def _replayers(threads: int) -> _Replayers:
+    return _Replayers(threads)
+
