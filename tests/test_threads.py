@@ -60,8 +60,9 @@ def test_two_threads_are_bit_identical_to_one(tmp_path, scene_name, sets, precis
 def test_steps_replayed_from_graphs_are_bit_identical_to_eager_steps(tmp_path, scene_name,
                                                                       sets):
     """On the CPU a step over a Verlet list is recorded once as one graph per thread and
-    replayed (warpsph.thread_graphs); the same run stepped eagerly, every launch from Python,
-    ends in the same state bit for bit."""
+    replayed (warpsph.thread_graphs), and so is a step that rebuilds the list while the
+    build's key stays the same; the same run stepped eagerly, every launch from Python, ends in
+    the same state bit for bit."""
     from warpsph.io.outdir import prepare_output_dir
     from warpsph.runner import Simulation
 
@@ -74,11 +75,11 @@ def test_steps_replayed_from_graphs_are_bit_identical_to_eager_steps(tmp_path, s
         sim = Simulation(scene, params, scene.build(params), options,
                          prepare_output_dir(out, overwrite=False))
         if graphs:
-            step_graph = sim.graph
-            launch = step_graph.launch
-            replayed = []
-            step_graph.launch = lambda: (replayed.append(not sim.scheme.neighbours.stale),
-                                         launch())
+            step_graph, neighbours = sim.graph, sim.scheme.neighbours
+            launch, built = step_graph.launch, neighbours.built
+            replayed, rebuilt = [], []
+            step_graph.launch = lambda: (replayed.append(not neighbours.stale), launch())
+            neighbours.built = lambda: (rebuilt.append(1), built())
         else:
             sim.graph = None
         assert sim.run().ok
@@ -86,6 +87,7 @@ def test_steps_replayed_from_graphs_are_bit_identical_to_eager_steps(tmp_path, s
             replays = replayed
         finals.append(read_snapshot(out / "snapshots" / "snapshot_00001.h5")[1])
     assert sum(replays) > len(replays) // 2  # most steps were replays
+    assert len(rebuilt) > 0  # and some builds
     graphed, eager = finals
     for group in eager:
         if group.startswith("PartType"):

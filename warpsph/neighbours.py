@@ -363,12 +363,11 @@ class NeighbourSearch:
             self._build_full(p, launch)
             return
         x = p.x_build if self.resuming else p.x
-        grid, T = self.grid, self.grid.scalar
+        grid = self.grid
         grid.build(x)
         if self.struct.grid != grid.id or self.struct.id is not p.id:
             self._replace(grid=grid.id, id=p.id)
-        radius = T(self.radius + self.skin)
-        self.box = bin_box(grid.dim, float(radius), grid.lower, grid.upper, self.box)
+        self.box, radius = self._next_box()
         for bins in self.bins:
             bins.build(launch, x, p.id, radius, self.box)
         moving, fixed = (b.struct for b in self.bins)
@@ -396,14 +395,10 @@ class NeighbourSearch:
         self._allocate(self.wanted)
         growth = T(self.radius + GROWTH_SHARE * self.skin_h)
         keep = int(self.resuming)  # h_build as restored, else the rows' H now
-        # cells half the grid's (about half the widest row's radius): a row scans the runs of
-        # cells about it, 5 a side, two fifths of the candidates of cells of its radius
-        width = T(0.5 * self.grid.cell)
         bins = self.bins[0]
-        if self.box is not None and bins.struct.width != width:
-            self.box = bins.box = None  # cells of another width (the grid's cell changed)
-        self.box = bin_box(self.grid.dim, float(width), self.grid.lower, self.grid.upper,
-                           self.box)
+        self.box, width = self._next_box()
+        if bins.struct.width != width:
+            bins.box = None  # cells of another width (the grid's cell changed)
         bins.build(launch, x, p.id, width, self.box)
         c, nb = bins.struct, self.struct
         if (nb.id is not p.id or nb.skin != wp.float32(self.skin)
@@ -417,6 +412,36 @@ class NeighbourSearch:
                                               p.h_build, keep, growth, capacity], site=site)
 
         self._fill_rows(fill, p, launch)
+
+    def _next_box(self) -> tuple:
+        """The cells (bin_box) of the next build's bins and the radius they are cells of: the
+        list radius for a half list; half the grid's edge for a full one (a row scans the runs
+        of cells about it, 5 a side, two fifths of the candidates of cells of its radius)."""
+        grid, T = self.grid, self.grid.scalar
+        if self.full:
+            width = T(0.5 * grid.cell)
+            box = self.box if self.bins[0].struct.width == width else None  # (another width)
+            return bin_box(grid.dim, float(width), grid.lower, grid.upper, box), width
+        radius = T(self.radius + self.skin)
+        return bin_box(grid.dim, float(radius), grid.lower, grid.upper, self.box), radius
+
+    def build_key(self, p) -> tuple | None:
+        """What a build's launches and their arguments depend on (the structs and arrays, the
+        grid, the bins' cells, the capacity): a build whose key is that of one recorded before
+        may replay it (runner.StepGraph, then :meth:`built`). None where a build must run from
+        Python: grid mode, a list's first build (it reads its size), one that counts its rows
+        first, a restart's (over x_build)."""
+        if self.mode != "list" or self.resuming or not self.counted or self.struct.capacity == 0:
+            return None
+        grows = self.full and self.wanted > self.struct.capacity
+        return (id(self.struct), self.struct.capacity, grows, self._next_box()[0],
+                tuple(id(b.struct) for b in self.bins), self.grid.id, self.grid.cell, id(p),
+                id(p.x), id(p.x_build))
+
+    def built(self) -> None:
+        """The host's side of a build replayed from a recording (:meth:`build_key`)."""
+        self.stale = False
+        self.builds += 1
 
     def _fill_rows(self, fill, p, launch) -> None:
         """A build's rows: reserved from the last counts (a first build counts them first,

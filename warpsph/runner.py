@@ -137,18 +137,20 @@ class CudaGraph:
 class StepGraph:
     """A step, the clock's advance and the step report recorded once and replayed while
     nothing forces a new recording (a grid that changed its cells or grew, a neighbour struct
-    that was replaced): on CUDA as a CUDA graph; on the CPU, with several threads and a Verlet
-    list, as one graph per thread (warpsph.thread_graphs: one hand-off a step instead of one a
-    split launch). A step that rebuilds the neighbour list runs eagerly (so does every step over
-    the grid, which a CPU graph cannot rebuild)."""
+    that was replaced): on CUDA as a CUDA graph; on the CPU as one graph per thread
+    (warpsph.thread_graphs: no hand-off between threads within a step). A step that rebuilds
+    the neighbour list is recorded too on the CPU, and replayed while the build's key
+    (NeighbourSearch.build_key) stays the same; a build without a key (a list's first, a
+    restart's), every step over the grid and, on CUDA, every build run eagerly."""
 
     def __init__(self, sim: Simulation):
         self.sim = sim
         self.graph = None
         self.struct = None  # the neighbour struct the graph was captured with
+        self.build = None  # (build key, graph) of the last step that rebuilt the list (CPU)
         model = sim.model
-        cuda = wp.get_device(model.device).is_cuda
-        self.capture = ((lambda block: CudaGraph(model.device, block)) if cuda
+        self.cuda = wp.get_device(model.device).is_cuda
+        self.capture = ((lambda block: CudaGraph(model.device, block)) if self.cuda
                         else model.launch.capture)
 
     @staticmethod
@@ -158,7 +160,7 @@ class StepGraph:
         return not sim.ranks.parallel
 
     def invalidate(self) -> None:
-        self.graph = None
+        self.graph = self.build = None
 
     def eager(self) -> None:
         sim = self.sim
@@ -169,11 +171,27 @@ class StepGraph:
     def launch(self) -> None:
         neighbours = self.sim.scheme.neighbours
         if neighbours.stale:
-            self.eager()
+            self.rebuilding(neighbours)
             return
         if self.graph is None or neighbours.struct is not self.struct:
             self.graph, self.struct = self.capture(self.eager), neighbours.struct
         self.graph.launch()
+
+    def rebuilding(self, neighbours) -> None:
+        """A step that rebuilds the list: replayed where a build of the same key was recorded;
+        else run from Python, recorded (its build's host side runs as it records) and
+        replayed once, kept if the build left its key as it found it."""
+        key = None if self.cuda else neighbours.build_key(self.sim.particles)
+        if key is None:
+            self.eager()
+            return
+        if self.build is not None and self.build[0] == key:
+            self.build[1].launch()
+            neighbours.built()
+            return
+        graph = self.capture(self.eager)
+        graph.launch()
+        self.build = (key, graph) if neighbours.build_key(self.sim.particles) == key else None
 
 
 class Simulation:
