@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import functools
 import threading
+import time
 
 import warp as wp
 
@@ -107,7 +108,9 @@ class ThreadGraphs:
                         wp.launch(kernel, dim=size, inputs=inputs, device=device)
             finally:
                 self.graphs.append(wp.capture_end(device=device))
-        self._timed_out = recording.timed_out.numpy()  # a view on the CPU
+        #: the least time a barrier of these graphs takes to give up (a look that yields
+        #: takes more than 0.1 us): a replay that ends sooner reads no flag back
+        self.least_timeout = max(SPIN_LIMIT - SPINS, 0) * 1e-7
 
     @property
     def launches(self) -> int:
@@ -121,8 +124,10 @@ class ThreadGraphs:
         self.recording.counter.zero_()
         replayers = _replayers(len(self.graphs))
         replayers.start(self.graphs)
+        start = time.perf_counter()
         wp.capture_launch(self.graphs[0])
-        if self._timed_out[0]:
+        if (time.perf_counter() - start >= self.least_timeout
+                and self.recording.timed_out.numpy()[0]):
             self.recording.timed_out.zero_()
             errors = replayers.errors
             raise RuntimeError("a helper thread did not reach a barrier of the step's graphs"
