@@ -72,18 +72,24 @@ def test_a_replay_on_two_threads_gives_what_eager_launches_give():
 
 
 def test_a_thread_that_never_arrives_makes_the_replay_fail(monkeypatch):
+    # a few looks, then yields; once one barrier gave up, the others do not wait
+    monkeypatch.setattr(thread_graphs, "SPINS", 16)
     monkeypatch.setattr(thread_graphs, "SPIN_LIMIT", 1000)
     launcher = Launcher(DEVICE, threads=2)
     x, y, buffers = arrays()
     graphs = launcher.capture(lambda: block(launcher, x, y, buffers))
 
-    class Absent:  # helpers that never replay theirs
-        errors = [RuntimeError("helper gone")]
+    class Absent:  # helpers that never replay theirs (and say so once asked to)
+        started = False
 
-        def start(self, graphs):
-            pass
+        def start(self, work, workers):
+            self.started = True
 
-    monkeypatch.setattr(thread_graphs, "_replayers", lambda threads: Absent())
+        def wait(self):
+            if self.started:
+                raise RuntimeError("helper gone")
+
+    monkeypatch.setattr(thread_graphs, "crew", lambda threads: Absent())
     with pytest.raises(RuntimeError, match="did not reach a barrier.*helper gone"):
         graphs.launch()
     assert graphs.recording.timed_out.numpy()[0] == 0  # cleared: the next replay may pass

@@ -87,10 +87,12 @@ class PerWorker:
         self.values = list(values)
 
 
-class _Crew:
+class Crew:
     """``helpers`` threads that run parts of a launch beside the calling thread: ``run(work,
     workers)`` calls ``work(k)`` for k in [0, workers), k = 0 on the calling thread, and returns
-    when every call has."""
+    when every call has; ``start(work, workers)`` only wakes the helpers to call theirs (work
+    that ends at a barrier the caller waits at: warpsph.thread_graphs), which the next
+    ``start`` or :meth:`wait` waits for."""
 
     def __init__(self, helpers: int):
         self._lock = threading.Lock()
@@ -127,26 +129,40 @@ class _Crew:
         while self._pending:
             time.sleep(0)
 
-    def run(self, work, workers: int) -> None:
-        with self._woken:
-            self._task, self._pending, self._errors = (work, workers), workers - 1, []
-            self._generation += 1
-            self._woken.notify_all()
-        try:
-            work(0)
-        finally:
-            # on a Ctrl-C (the second of a run: the step is abandoned), wait until the helpers'
-            # chunks are done, so that no thread still writes the arrays when it leaves
-            interrupt = until_done(self._join)
+    def wait(self) -> None:
+        """Return once the helpers are through the work they were given (on a Ctrl-C too: no
+        thread still writes the arrays when the caller leaves), raising its first error."""
+        interrupt = until_done(self._join)
         if interrupt is not None:
             raise interrupt
         if self._errors:
-            raise self._errors[0]
+            error, self._errors = self._errors[0], []
+            raise error
+
+    def start(self, work, workers: int) -> None:
+        """Wake the helpers to call ``work(k)``, k in [1, workers), once they are through the
+        work before (:meth:`wait`)."""
+        self.wait()
+        with self._woken:
+            self._task, self._pending = (work, workers), workers - 1
+            self._generation += 1
+            self._woken.notify_all()
+
+    def run(self, work, workers: int) -> None:
+        self.start(work, workers)
+        try:
+            work(0)
+        finally:
+            # on a Ctrl-C (the second of a run: the step is abandoned), the helpers' chunks
+            # are waited for all the same
+            self.wait()
 
 
 @functools.cache
-def _crew(threads: int) -> _Crew:
-    return _Crew(threads - 1)
+def crew(threads: int) -> Crew:
+    """The helper threads of launches on ``threads`` threads (``threads - 1`` of them, made
+    once)."""
+    return Crew(threads - 1)
 
 
 _SCALARS = (wp.float16, wp.float32, wp.float64, wp.int8, wp.int16, wp.int32, wp.int64,
@@ -243,7 +259,7 @@ class Launcher:
         if workers == 1:
             work(0)
             return
-        _crew(self.threads).run(work, workers)
+        crew(self.threads).run(work, workers)
 
     def ranges(self, start: int, count: int, workers: int, per_item: int,
                min_chunk: int) -> list[tuple[int, int]]:

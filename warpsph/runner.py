@@ -37,6 +37,7 @@ from .io.outdir import prepare_output_dir
 from .io.report import CsvTable
 from .io.snapshot import write_snapshot
 from .io.vtk import FrameWriter
+from . import thread_graphs
 from .kernels import sync
 from .launch import available_cores
 from .ordering import MemoryOrder
@@ -156,8 +157,10 @@ class StepGraph:
     @staticmethod
     def wanted(sim: Simulation) -> bool:
         """Whether a run records its steps: on one rank (several exchange ghosts on the host
-        within a step)."""
-        return not sim.ranks.parallel
+        within a step), and on several CPU threads only where their barriers can yield."""
+        return not sim.ranks.parallel and (wp.get_device(sim.model.device).is_cuda
+                                           or sim.model.launch.threads == 1
+                                           or thread_graphs.YIELDS)
 
     def invalidate(self) -> None:
         self.graph = self.build = None

@@ -21,19 +21,22 @@ particle the same result as eager stepping, on any number of threads.
 
 from __future__ import annotations
 
-import functools
-import threading
 import time
 
 import warp as wp
 
 from .kernels import sync
+from .launch import crew
 
 #: looks of a barrier at its counter before it yields its core at each (a few microseconds),
-#: and before it gives up on the other threads (tens of seconds, yielding)
+#: and before it gives up on the other threads (seconds, yielding)
 SPINS = 1 << 12
 SPIN_LIMIT = 1 << 26
 _YIELD = sync.yield_pointer()
+#: whether graphs may be replayed on several threads here: their barriers must be able to
+#: yield their cores (a C library's sched_yield), or a thread spinning for one that is not
+#: running would hold up the run
+YIELDS = _YIELD != 0
 
 
 class Recording:
@@ -108,64 +111,49 @@ class ThreadGraphs:
                         wp.launch(kernel, dim=size, inputs=inputs, device=device)
             finally:
                 self.graphs.append(wp.capture_end(device=device))
-        #: the least time a barrier of these graphs takes to give up (a look that yields
-        #: takes more than 0.1 us): a replay that ends sooner reads no flag back
-        self.least_timeout = max(SPIN_LIMIT - SPINS, 0) * 1e-7
+        #: the least time a barrier of these graphs takes to give up (a look that yields, a
+        #: system call, takes more than 20 ns): a replay that ends sooner reads no flag back
+        self.least_timeout = max(SPIN_LIMIT - SPINS, 0) * 2e-8
 
     @property
     def launches(self) -> int:
         """Launches on the other threads (for tests: whether the block was split at all)."""
         return sum(not isinstance(op, int) for ops in self.recording.ops[1:] for op in ops)
 
+    def _replay(self, k: int) -> None:
+        """Thread k's replay (a helper's: if it fails, thread 0 times out at a barrier)."""
+        wp.capture_launch(self.graphs[k])
+
     def launch(self) -> None:
         if len(self.graphs) == 1:
             wp.capture_launch(self.graphs[0])
             return
+        helpers = crew(len(self.graphs))
+        helpers.wait()  # through the last replay (at once, unless it failed)
+        timed_out = self.recording.timed_out
         self.recording.counter.zero_()
-        replayers = _replayers(len(self.graphs))
-        replayers.start(self.graphs)
+        helpers.start(self._replay, len(self.graphs))  # not joined: thread 0's replay ends at
+        # a barrier every helper reaches after its last launch
         start = time.perf_counter()
-        wp.capture_launch(self.graphs[0])
-        if (time.perf_counter() - start >= self.least_timeout
-                and self.recording.timed_out.numpy()[0]):
-            self.recording.timed_out.zero_()
-            errors = replayers.errors
+        try:
+            wp.capture_launch(self.graphs[0])
+        except KeyboardInterrupt:  # (a second Ctrl-C: the run stops) before thread 0's replay,
+            # or after: either way no helper may still write the arrays when the run leaves
+            timed_out.fill_(1)  # no barrier waits any more
+            self._settle(helpers)
+            raise
+        if time.perf_counter() - start >= self.least_timeout and timed_out.numpy()[0]:
+            error = self._settle(helpers)
             raise RuntimeError("a helper thread did not reach a barrier of the step's graphs"
-                               + (f": {errors[-1]!r}" if errors else ""))
+                               + (f": {error!r}" if error else ""))
 
-
-class _Replayers:
-    """Helper threads 1..n-1 that replay their graphs when :meth:`start` says. Nobody joins
-    them: thread 0's replay ends at a barrier every helper has reached after its last launch."""
-
-    def __init__(self, threads: int):
-        self._woken = threading.Condition()
-        self._generation = 0
-        self._graphs: list = []
-        self.errors: list[BaseException] = []
-        for k in range(1, threads):
-            threading.Thread(target=self._serve, args=(k,), daemon=True,
-                             name=f"warpsph-replay-{k}").start()
-
-    def _serve(self, k: int) -> None:
-        seen = 0
-        while True:
-            with self._woken:
-                self._woken.wait_for(lambda: self._generation != seen)
-                seen, graphs = self._generation, self._graphs
-            try:
-                wp.capture_launch(graphs[k])
-            except BaseException as err:  # thread 0 times out at the next barrier and raises
-                self.errors.append(err)
-
-    def start(self, graphs: list) -> None:
-        with self._woken:
-            self._graphs = graphs
-            self._generation += 1
-            self._woken.notify_all()
-
-
-@functools.cache
-def _replayers(threads: int) -> _Replayers:
-    return _Replayers(threads)
-
+    def _settle(self, helpers) -> BaseException | None:
+        """After a replay that timed out or was abandoned: wait for the helpers (their barriers
+        no longer wait), clear the flag; the helpers' error, if any."""
+        error = None
+        try:
+            helpers.wait()
+        except Exception as err:  # noqa: BLE001 (given to the caller's message)
+            error = err
+        self.recording.timed_out.zero_()
+        return error
