@@ -95,6 +95,41 @@ def test_steps_replayed_from_graphs_are_bit_identical_to_eager_steps(tmp_path, s
                 assert np.array_equal(values, graphed[group][name]), (group, name)
 
 
+@pytest.mark.parametrize("scene_name,sets", [("sedov", ["dim=2", "n=20", "t_end=0.005"]),
+                                             ("dam-break", ["dx=0.1", "t_end=0.02"])])
+def test_a_build_is_replayed_only_where_its_key_says_it_would_launch_the_same(
+        tmp_path, scene_name, sets):
+    """A recorded build replays while NeighbourSearch.build_key stays the same: the key moves
+    with the bins' cells (particles that left their box), the grid's cell, the capacity and the
+    struct, and there is none before a list has counted its rows."""
+    from warpsph.io.outdir import prepare_output_dir
+    from warpsph.runner import Simulation
+
+    scene = load_scene(scene_name)
+    params = apply_overrides(scene.defaults(), sets)
+    sim = Simulation(scene, params, scene.build(params),
+                     RunOptions(device=DEVICE, quiet=True, outputs=1),
+                     prepare_output_dir(tmp_path / "run", overwrite=False))
+    nb, p = sim.scheme.neighbours, sim.particles
+    assert nb.build_key(p) is None  # not built yet
+    assert sim.run().ok
+    grid = nb.grid
+    key = nb.build_key(p)
+    assert key is not None and nb.build_key(p) == key
+    lower, upper, cell, grid_id = grid.lower.copy(), grid.upper.copy(), grid.cell, grid.id
+    shift = np.array([4 * cell, 0.0, 0.0])  # past the bins' margin of two cells, same grid
+    grid.configure(cell, lower + shift, upper + shift)
+    assert grid.id == grid_id and nb.build_key(p) != key
+    grid.configure(cell, lower, upper)
+    assert nb.build_key(p) == key  # a pure function of the state
+    grid.configure(1.5 * cell, lower, upper)  # another cell
+    assert nb.build_key(p) != key
+    grid.configure(cell, lower, upper)
+    assert nb.build_key(p) == key
+    nb._replace(capacity=nb.struct.capacity)  # a new struct
+    assert nb.build_key(p) != key
+
+
 def test_a_run_builds_each_module_for_its_launches_block_size_only(tmp_path):
     """``Simulation.compile`` loads every module for the block size the run's launches use (1
     on the CPU, Warp's default there; the module's default on CUDA): a load for the module's
