@@ -119,8 +119,9 @@ def main() -> None:
             f"Machine: {machine()}. Command: `{command}` ({time.strftime('%Y-%m-%d')}). Time per "
             "step of each stage (ms, best of the repeats), every step eager, the rest of the "
             "step's wall time being the host's; \"list, graphs\": the run as it runs, its steps "
-            "over the list replayed from one graph per thread (their stages not seen); the memory of the particles' fields and of the Verlet list "
-            "(its rows with their room, starts, counts, slabs and visiting order).",
+            "over the list replayed from one graph per thread (their stages not seen); the "
+            "memory of the particles' fields and of the Verlet list (its rows with their room, "
+            "starts, counts, slabs and visiting order).",
             "", *lines, ""])
 
 

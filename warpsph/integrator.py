@@ -48,7 +48,8 @@ class Leapfrog:
 
     def drift(self, p, step: str = "half") -> None:
         """x += ``step`` (a name of STEPS) v."""
-        self.model.launch(self._drift, self.n, [p.v, self.dt, STEPS[step], p.x], min_chunk=STREAMING_CHUNK)
+        self.model.launch(self._drift, self.n, [p.v, self.dt, STEPS[step], p.x],
+                          min_chunk=STREAMING_CHUNK)
 
     def predict(self, p, step: str = "half") -> None:
         """v_pred = v + ``step`` a and the same for the integrated scalar."""

@@ -87,6 +87,11 @@ class PerWorker:
         self.values = list(values)
 
 
+def worker_args(args: list, worker: int) -> list:
+    """A launch's arguments as worker ``worker`` passes them (its value of each PerWorker)."""
+    return [a.values[worker] if isinstance(a, PerWorker) else a for a in args]
+
+
 class Crew:
     """``helpers`` threads that run parts of a launch beside the calling thread: ``run(work,
     workers)`` calls ``work(k)`` for k in [0, workers), k = 0 on the calling thread, and returns
@@ -240,12 +245,11 @@ class Launcher:
             return
         if self._recording is not None:  # a capture (warpsph.thread_graphs)
             min_chunk = min(min_chunk, GRAPH_CHUNK)
-            workers = self.workers(count, per_item, min_chunk) if split else 1
-            self._recording.launch(kernel, self.ranges(start, count, workers, per_item, min_chunk),
-                                   workers, lambda k: [a.values[k] if isinstance(a, PerWorker)
-                                                       else a for a in args])
-            return
         workers = self.workers(count, per_item, min_chunk) if split else 1
+        if self._recording is not None:
+            self._recording.launch(kernel, self.ranges(start, count, workers, per_item, min_chunk),
+                                   workers, lambda k: worker_args(args, k))
+            return
         launches = self.recorded(kernel, count, args, start, workers, per_item, min_chunk, site)
         taken = itertools.count()  # next() is atomic under the GIL
 
@@ -283,8 +287,8 @@ class Launcher:
             ranges = self.ranges(start, count, workers, per_item, min_chunk)
             launches = []
             for worker in range(workers):
-                worker_args = [a.values[worker] if isinstance(a, PerWorker) else a for a in args]
-                launches.append([wp.launch(kernel, dim=size, inputs=[offset, *worker_args],
+                launches.append([wp.launch(kernel, dim=size,
+                                           inputs=[offset, *worker_args(args, worker)],
                                            device=self.device, record_cmd=True)
                                  for offset, size in ranges])
             entry = (key, list(args), launches)  # the arguments kept alive: their ids stay theirs

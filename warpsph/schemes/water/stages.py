@@ -46,7 +46,8 @@ class TaitEOS(_WaterStage):
                 f"rho0 = {ph.rho0:g}")
 
     def __call__(self, p) -> None:
-        self.model.launch(self.kernel, self.model.n_moving, [p, self.params], min_chunk=STREAMING_CHUNK)
+        self.model.launch(self.kernel, self.model.n_moving, [p, self.params],
+                          min_chunk=STREAMING_CHUNK)
 
 
 class _NeighbourStage(_WaterStage):
