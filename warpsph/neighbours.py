@@ -26,7 +26,7 @@ import warp as wp
 
 from .kernels.common import vector_type
 from .kernels.lists import cells_struct, list_kernels
-from .kernels.loop import Neighbours
+from .kernels.loop import ESCAPE, Neighbours
 from .launch import STREAMING_CHUNK
 from .ordering import gather_kernel
 
@@ -190,6 +190,22 @@ def bin_box(dim: int, radius: float, lower, upper, box: tuple | None) -> tuple:
         edge *= 2
 
 
+def unpack_row(entries: np.ndarray, i: int) -> np.ndarray:
+    """The particle indices of full row i from its packed int16 entries
+    (warpsph.kernels.loop.packed_row), as NumPy does it."""
+    entries = entries.astype(np.int64)
+    out, j, k = [], i, 0
+    while k < len(entries):
+        if entries[k] == ESCAPE:
+            j = ((entries[k + 1] & 0xFFFF) << 15) | entries[k + 2]
+            k += 3
+        else:
+            j += entries[k]
+            k += 1
+        out.append(j)
+    return np.array(out, dtype=np.int64)
+
+
 class NeighbourSearch:
     """The neighbours of a scheme's passes: ``"grid"`` (rebuilt every step) or ``"list"`` (a
     Verlet list, kept while valid).
@@ -242,6 +258,7 @@ class NeighbourSearch:
         listed, halved = mode == "list", mode == "list" and not self.full
         self.struct.start = wp.zeros(n + 1 if listed else 1, dtype=wp.int32, device=dev)
         self.struct.index = wp.zeros(0, dtype=wp.int32, device=dev)  # (no entries yet)
+        self.struct.packed = wp.zeros(0, dtype=wp.int16, device=dev)
         self.struct.count = wp.zeros(n if listed else 0, dtype=wp.int32, device=dev)
         self.struct.slab = wp.zeros(n if halved else 0, dtype=wp.int32, device=dev)
         self.struct.rows = wp.zeros(2 * self.n_moving if halved else 0, dtype=wp.int32,
@@ -291,10 +308,21 @@ class NeighbourSearch:
             return 0
         nb = self.struct
         if self.full:
-            arrays = (nb.index, nb.start, nb.count, nb.reach, self.counts)
+            arrays = (nb.packed, nb.start, nb.count, nb.reach, self.counts)
             return sum(a.capacity for a in arrays) + self.bins[0].nbytes()
         arrays = (nb.index, nb.start, nb.count, nb.slab, nb.rows, self.row_keys, self.counts)
         return sum(a.capacity for a in arrays) + sum(b.nbytes() for b in self.bins)
+
+    def candidates(self, which=None) -> list[np.ndarray]:
+        """The candidates of the rows ``which`` (default: all) as particle indices, copies on
+        the host (a full list's unpacked, :func:`unpack_row`); a row beyond the capacity, or a
+        full one whose candidates outgrew its room, is not whole."""
+        nb = self.struct
+        start, count = nb.start.numpy().copy(), nb.count.numpy().copy()
+        entries = (nb.packed if self.full else nb.index).numpy()
+        which = range(self.n) if which is None else which
+        rows = [entries[start[i]:start[i] + count[i]].copy() for i in which]
+        return [unpack_row(r, i) for r, i in zip(rows, which)] if self.full else rows
 
     def invalidate(self) -> None:
         self.stale = True
@@ -327,7 +355,7 @@ class NeighbourSearch:
         """A new struct with ``changes``: the launches recorded with the old one are not
         replayed with stale fields (warpsph.launch records arguments by identity)."""
         new = Neighbours()
-        for name in ("grid", "start", "count", "index", "capacity", "skin", "n_moving", "slab",
+        for name in ("grid", "start", "count", "index", "packed", "capacity", "skin", "n_moving", "slab",
                      "rows", "id", "reach", "missed", "cell_start", "cell_index", "cell_first",
                      "cell_dims", "cell_width"):
             setattr(new, name, changes.get(name, getattr(self.struct, name)))
@@ -347,8 +375,9 @@ class NeighbourSearch:
     def _allocate(self, entries: int) -> None:
         if entries > self.struct.capacity:
             capacity = int(LIST_HEADROOM[self.rows] * entries) + 64
-            self._replace(index=wp.zeros(capacity, dtype=wp.int32, device=self.grid.device),
-                          capacity=capacity)
+            rows = wp.zeros(capacity, dtype=wp.int16 if self.full else wp.int32,
+                            device=self.grid.device)
+            self._replace(**{"packed" if self.full else "index": rows}, capacity=capacity)
 
     def update(self, p, launch) -> None:
         """The grid (every step in grid mode) and, where stale, the list, over p.x."""

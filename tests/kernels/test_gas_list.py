@@ -10,6 +10,7 @@ import pytest
 import warp as wp
 
 from warpsph.config import NeighbourMode
+from warpsph.kernels.loop import ESCAPE, PACKED_LIMIT
 from warpsph.step_report import StepReport
 
 from ..device import DEVICE
@@ -55,16 +56,14 @@ def assert_same(a, b):
                                    err_msg=name)
 
 
-def rows_of(nb, n):
-    """Copies of the rows (on the CPU, .numpy() is a view of the device's memory)."""
-    start, count, index = (a.numpy().copy() for a in (nb.start, nb.count, nb.index))
-    return [index[start[i]:start[i] + count[i]] for i in range(n)]
 
 
-@pytest.mark.parametrize("dim", [1, 2, 3])
-def test_a_full_list_gives_the_grids_density_and_forces(dim):
-    grid = passes(*converged(dim, "grid"))
-    scheme, p = converged(dim, "list")
+@pytest.mark.parametrize("dim, n", [(1, 300), (2, 300), (3, 300), (2, 40000)])
+def test_a_full_list_gives_the_grids_density_and_forces(dim, n):
+    """(40000 particles in random memory order: some candidates lie farther than
+    PACKED_LIMIT from the one before on their row, packed as escapes.)"""
+    grid = passes(*converged(dim, "grid", n=n))
+    scheme, p = converged(dim, "list", n=n)
     listed = passes(scheme, p)
     search = scheme.neighbours
     assert search.full and search.builds == 4
@@ -72,14 +71,33 @@ def test_a_full_list_gives_the_grids_density_and_forces(dim):
     assert search.struct.missed.numpy()[0] == 0  # no pass reached past its row
     assert_same(grid, listed)
     assert np.abs(grid["accel"]).max() > 0 and np.abs(grid["div_v"]).max() > 0
+    assert (escapes(search) > 0) == (n > PACKED_LIMIT)
 
 
-@pytest.mark.parametrize("dim", [2, 3])
-def test_a_row_holds_every_particle_within_its_reach_and_skin_in_its_cells_order(dim):
+def escapes(search):
+    """The escaped candidates of a full list's rows (warpsph.kernels.loop.packed_row)."""
+    nb = search.struct
+    start, count, packed = nb.start.numpy(), nb.count.numpy(), nb.packed.numpy()
+    return sum(int(unpacked_escapes(packed[start[i]:start[i] + count[i]]))
+               for i in range(search.n))
+
+
+def unpacked_escapes(entries):
+    k, found = 0, 0
+    while k < len(entries):
+        escaped = entries[k] == ESCAPE
+        found += escaped
+        k += 3 if escaped else 1
+    return found
+
+
+@pytest.mark.parametrize("dim, n", [(2, 300), (3, 300), (2, 40000)])
+def test_a_row_holds_every_particle_within_its_reach_and_skin_in_its_cells_order(dim, n):
     """Row i: every j (i too) with |x_i - x_j| < reach_i + skin, reach_i = (support + skin/2)
     max(h_i, h_reach_i), in the order of the build's cells (x slowest, then y, then z; within
-    a cell by index), and nothing else."""
-    scheme, p = converged(dim, "list")
+    a cell by index), and nothing else; packed and unpacked (40000 particles in random order:
+    with escapes, 300 rows of them checked)."""
+    scheme, p = converged(dim, "list", n=n)
     scheme.stage("neighbours")(p)
     search, nb = scheme.neighbours, scheme.neighbours.struct
     x, h, h_reach = p.x.numpy(), p.h.numpy(), p.h_reach.numpy()
@@ -88,17 +106,18 @@ def test_a_row_holds_every_particle_within_its_reach_and_skin_in_its_cells_order
     reach = (search.radius + 0.5 * search.skin_h) * H
     np.testing.assert_allclose(nb.reach.numpy(), reach, rtol=1e-7)
     # the skin's length: from the smallest h of the first build (the initial conditions')
-    h0 = disordered_particles(300, dim, 11)[3]
+    h0 = disordered_particles(n, dim, 11)[3]
     assert search.skin == pytest.approx(0.5 * search.skin_h * h0.min())
     cells = search.bins[0].struct
     width, first = float(cells.width), np.array(cells.first)
     cell = np.clip(np.floor(x / width).astype(int) - first, 0, np.array(cells.dims) - 1)
     key = np.ravel_multi_index(cell.T, tuple(cells.dims))
-    d = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=-1)
-    for i, row in enumerate(rows_of(nb, len(h))):
-        expected = np.flatnonzero(d[i] < reach[i] + search.skin)
+    which = np.random.default_rng(5).choice(n, 300, replace=False) if n > 300 else range(n)
+    for i, row in zip(which, search.candidates(which)):
+        expected = np.flatnonzero(np.linalg.norm(x - x[i], axis=1) < reach[i] + search.skin)
         expected = expected[np.lexsort((expected, key[expected]))]
         np.testing.assert_array_equal(row, expected, err_msg=f"row {i}")
+    assert (escapes(search) > 0) == (n > PACKED_LIMIT)
 
 
 def test_a_full_list_holds_while_the_particles_moved_less_than_half_the_skin():
@@ -193,7 +212,7 @@ def test_a_row_uses_its_room_but_the_last_place_and_one_that_outgrew_it_scans_th
     h = p.h.numpy().copy()  # where the density iteration starts
     listed = passes(scheme, p, STAGES[1:])
     search, nb = scheme.neighbours, scheme.neighbours.struct
-    expected = rows_of(nb, len(h))
+    expected = search.candidates()
     count = nb.count.numpy().copy()
     T = scheme.model.scalar
     growth = T(search.radius + 0.5 * search.skin_h)
@@ -206,7 +225,7 @@ def test_a_row_uses_its_room_but_the_last_place_and_one_that_outgrew_it_scans_th
                                                    nb.capacity], device=DEVICE)
         np.testing.assert_array_equal(nb.count.numpy(), count)  # the candidates, all counted
         if extra:
-            for row, want in zip(rows_of(nb, len(count)), expected):
+            for row, want in zip(search.candidates(), expected):
                 np.testing.assert_array_equal(row, want)
         p.h.assign(h)
         again = passes(scheme, p, STAGES[1:])

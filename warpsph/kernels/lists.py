@@ -50,7 +50,7 @@ from types import SimpleNamespace
 import warp as wp
 
 from .common import vector_type
-from .loop import Neighbours, non_negative
+from .loop import ESCAPE, PACKED_LIMIT, Neighbours, non_negative
 
 
 @functools.cache
@@ -168,42 +168,69 @@ def list_kernels(T):
             return nb.start[i + 1] - nb.start[i]
         return 0
 
-    @wp.func
-    def scan(nb: Neighbours, cells: Cells, xi: V, rank_i: wp.int64, radius2: T,
-             lower: wp.vec3i, upper: wp.vec3i, first: int, reserved: int, c: int) -> int:
-        """Row i's candidates among the binned particles in the cells [lower, upper] (each
-        column of z cells one contiguous run of them; with one z cell, 2-D, each column of y
-        cells) within the radius and ranked above ``rank_i`` (later in (slab, id) order;
-        ``lowest``: all), written from ``first + c``; the count so far. Without a branch: each
-        candidate is written at the row's next free place, inside or not, and counts if
-        inside, so ``reserved`` places hold ``reserved - 1`` (the last is the scratch;
-        none: counts only); the test that the branch took fails a quarter of the time,
-        mispredicted: half a build's time in 3-D. The loops written out here: a call per run
-        copied both structs (~1.5 kB) 25 times a row in 3-D."""
-        rows = 1  # the y cells of one run
-        if cells.dims[2] == 1:
-            rows = upper[1] - lower[1] + 1
-        last = reserved - 1
-        ranked = rank_i != lowest
-        cx = lower[0]
-        while cx <= upper[0]:
-            cy = lower[1]
-            while cy <= upper[1]:
-                k = cells.start[linear(cells, cx, cy, lower[2])]
-                end = cells.start[linear(cells, cx, cy + rows - 1, upper[2]) + 1]
-                while k < end:  # (the tests of ranked and reserved: the same each time)
-                    m = non_negative(k)
-                    k += 1
-                    dx = xi - cells.x[m]
-                    inside = int(wp.dot(dx, dx) < radius2)
-                    if ranked:  # (no load of the ranks for a row that takes all: 1.7x faster)
-                        inside *= int(cells.rank[m] > rank_i)
-                    if reserved > 0:
-                        nb.index[non_negative(first + wp.min(c, last))] = cells.index[m]
-                    c += inside
-                cy += rows
-            cx += 1
-        return c
+    def scanner(packed: bool):
+        """:func:`scan` writing particle indices (a half list's rows, sorted after) or, with
+        ``packed``, a full row's int16 differences (:func:`warpsph.kernels.loop.packed_row`)."""
+
+        @wp.func(name="scan_packed" if packed else "scan")
+        def scan(nb: Neighbours, cells: Cells, xi: V, rank_i: wp.int64, radius2: T,
+                 lower: wp.vec3i, upper: wp.vec3i, first: int, reserved: int, c: int,
+                 i: int) -> int:
+            """Row i's candidates among the binned particles in the cells [lower, upper] (each
+            column of z cells one contiguous run of them; with one z cell, 2-D, each column of
+            y cells) within the radius and ranked above ``rank_i`` (later in (slab, id) order;
+            ``lowest``: all), written from ``first + c``; the count so far (of entries: a
+            packed candidate takes 1, or 3 where it lies too far from the one before). Without
+            a branch: each candidate is written at the row's next free place, inside or not,
+            and counts if inside, so ``reserved`` places hold ``reserved - 1`` (the last is
+            the scratch; none: counts only); the test that the branch took fails a quarter of
+            the time, mispredicted: half a build's time in 3-D. The loops written out here: a
+            call per run copied both structs (~1.5 kB) 25 times a row in 3-D."""
+            rows = 1  # the y cells of one run
+            if cells.dims[2] == 1:
+                rows = upper[1] - lower[1] + 1
+            last = reserved - 1
+            ranked = rank_i != lowest
+            previous = i  # (packed: the candidate before, the first's is i)
+            cx = lower[0]
+            while cx <= upper[0]:
+                cy = lower[1]
+                while cy <= upper[1]:
+                    k = cells.start[linear(cells, cx, cy, lower[2])]
+                    end = cells.start[linear(cells, cx, cy + rows - 1, upper[2]) + 1]
+                    while k < end:  # (the tests of ranked and reserved: the same each time)
+                        m = non_negative(k)
+                        k += 1
+                        dx = xi - cells.x[m]
+                        inside = int(wp.dot(dx, dx) < radius2)
+                        if wp.static(packed):
+                            j = cells.index[m]
+                            d = j - previous
+                            far = int(wp.abs(d) > PACKED_LIMIT)
+                            if reserved > 0:
+                                nb.packed[non_negative(first + wp.min(c, last))] = wp.int16(d)
+                                if far != 0:  # ESCAPE and j (1 in 10^4 at 10^6 particles)
+                                    nb.packed[non_negative(first + wp.min(c, last))] = \
+                                        wp.int16(ESCAPE)
+                                    nb.packed[non_negative(first + wp.min(c + 1, last))] = \
+                                        wp.int16(j >> 15)
+                                    nb.packed[non_negative(first + wp.min(c + 2, last))] = \
+                                        wp.int16(j & 0x7FFF)
+                            c += inside * (1 + 2 * far)
+                            previous += inside * d
+                        else:
+                            if ranked:  # (no load of the ranks for a row that takes all: 1.7x)
+                                inside *= int(cells.rank[m] > rank_i)
+                            if reserved > 0:
+                                nb.index[non_negative(first + wp.min(c, last))] = cells.index[m]
+                            c += inside
+                    cy += rows
+                cx += 1
+            return c
+
+        return scan
+
+    scan, scan_packed = scanner(False), scanner(True)
 
     @wp.kernel(enable_backward=False)
     def fill(offset: int, nb: Neighbours, moving: Cells, fixed: Cells, x: wp.array(dtype=V),
@@ -229,10 +256,10 @@ def list_kernels(T):
         c = int(0)
         if i < nb.n_moving:
             c = scan(nb, moving, xi, rank_of(xi, radius, nb.id[i]), radius2,
-                     wp.vec3i(ci[0], lower[1], lower[2]), upper, first, reserved, c)
-            c = scan(nb, fixed, xi, lowest, radius2, around, upper, first, reserved, c)
+                     wp.vec3i(ci[0], lower[1], lower[2]), upper, first, reserved, c, i)
+            c = scan(nb, fixed, xi, lowest, radius2, around, upper, first, reserved, c, i)
         else:
-            c = scan(nb, moving, xi, lowest, radius2, around, upper, first, reserved, c)
+            c = scan(nb, moving, xi, lowest, radius2, around, upper, first, reserved, c, i)
         nb.count[i] = c
         if c >= reserved and reserved > 0 and again == 0:  # more than reserved - 1
             flags[0] = 1
@@ -252,8 +279,9 @@ def list_kernels(T):
         """Row i of a full list (warpsph.kernels.loop, ``"full"``): every particle within
         reach_i + skin of x_i (i too), reach_i = ``growth`` H_i, H_i = max(h_i, h_reach_i) (the
         largest h whose support holds i), written to ``h_build`` (``keep``: read from it, a
-        restart's), scanned from the cells about x_i in their order, into its room (none where
-        it lies beyond ``capacity``); its count and reach. A row whose candidates outgrew its
+        restart's), scanned from the cells about x_i in their order, packed
+        (warpsph.kernels.loop.packed_row: 2 B a candidate, half an index's) into its room (none
+        where it lies beyond ``capacity``); its count of entries and its reach. A row whose candidates outgrew its
         room (count >= room) is not filled again, unlike a half list's: the passes scan the
         cells for it instead, with the same sums (in the expanding free cube of
         benchmarks/throughput.py some row outgrew its room at 26 of 27 builds, and the second
@@ -267,8 +295,8 @@ def list_kernels(T):
         reach = growth * h_build[i]
         radius = reach + T(nb.skin)
         corner = V(radius, radius, radius)
-        c = scan(nb, cells, xi, lowest, radius * radius, cell_of(cells, xi - corner),
-                 cell_of(cells, xi + corner), first, reserved, 0)
+        c = scan_packed(nb, cells, xi, lowest, radius * radius, cell_of(cells, xi - corner),
+                        cell_of(cells, xi + corner), first, reserved, 0, i)
         nb.count[i] = c
         nb.reach[i] = wp.float32(reach)
 

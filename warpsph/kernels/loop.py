@@ -23,7 +23,7 @@ for every candidate j with r_ij < radius (``me`` holds what the kernel loaded of
 - ``"full"``: a full Verlet list for a pass radius that varies per particle and step (adaptive
   h): every candidate within ``reach[i] + skin`` of i, i itself included, on i's row, in the
   order of the build's cells (the particles binned at the build, warpsph.kernels.lists; x
-  slowest, within a cell by index). A pass of radius up to ``reach[i]`` reads the row; a
+  slowest, within a cell by index), packed (:func:`packed_row`: 2 B a candidate). A pass of radius up to ``reach[i]`` reads the row; a
   larger one (h grew past the row's reach: it sets ``missed``, and the step report makes the
   next step rebuild), or a row beyond the capacity, scans those cells about x_i, widened by the
   skin: the same candidates in the same order, so the sums are the same bit for bit either way
@@ -51,7 +51,8 @@ class Neighbours:
     start: wp.array(dtype=wp.int32)  # CSR offsets of the rows' room, n + 1 ("list" mode)
     count: wp.array(dtype=wp.int32)  # the candidates of each row (a full row's: all of them,
     # more than its room where it outgrew it, and then not read)
-    index: wp.array(dtype=wp.int32)  # the candidates, by particle
+    index: wp.array(dtype=wp.int32)  # a half list's candidates, by particle
+    packed: wp.array(dtype=wp.int16)  # a full list's candidates, packed (packed_row)
     capacity: int  # entries of index that hold rows
     skin: wp.float32  # the list radius less the pass radius, as a float32
     n_moving: int  # the moving particles come first
@@ -78,6 +79,12 @@ def follows(nb: Neighbours, i: int, j: int) -> bool:
     si = nb.slab[i]
     sj = nb.slab[j]
     return sj > si or (sj == si and nb.id[j] > nb.id[i])
+
+
+#: a packed row's entry: the difference from the candidate before, within +-PACKED_LIMIT, or
+#: ESCAPE and the candidate's index in two entries (its bits 15-30, then 0-14)
+PACKED_LIMIT = wp.constant(32767)
+ESCAPE = wp.constant(-32768)
 
 
 @wp.func
@@ -136,6 +143,33 @@ def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid", 
         return over(p, params, me, xi, radius2, nb.index, first, first + nb.count[i], acc)
 
     @wp.func
+    def packed_row(nb: Neighbours, p: Particles, params: Params, me: Me, i: int, xi: W,
+                   radius2: T, acc: Acc) -> Acc:
+        """``pair`` folded over the candidates of i's full row inside the radius. The row is
+        packed as int16 entries: each candidate's difference from the one before (the first's
+        from i), or where that exceeds PACKED_LIMIT (rare in the memory order the runner sorts
+        the particles into: 1 in 10^4 candidates at 10^6 particles in 3-D), ESCAPE and the
+        index in two entries; the same candidates as int32 indices in half the memory, and the
+        same speed (benchmarks/RESULTS.md)."""
+        k = nb.start[i]
+        stop = k + nb.count[i]
+        j = i
+        while k < stop:
+            d = int(nb.packed[non_negative(k)])
+            k += 1
+            if d == ESCAPE:
+                d = (((int(nb.packed[non_negative(k)]) & 0xFFFF) << 15)
+                     | int(nb.packed[non_negative(k + 1)])) - j
+                k += 2
+            j += d
+            dx = xi - position(p, non_negative(j))
+            r2 = wp.dot(dx, dx)
+            if r2 >= radius2:
+                continue
+            acc = pair(p, params, me, non_negative(j), dx, r2, acc)
+        return acc
+
+    @wp.func
     def cell(nb: Neighbours, x: T, k: int) -> int:
         """The build's cell of coordinate x along axis k (clamped, as the build bins)."""
         c = int(wp.floor(x / T(nb.cell_width))) - nb.cell_first[k]
@@ -179,7 +213,7 @@ def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid", 
                 # (a row beyond the capacity, or one whose candidates outgrew its room, is not
                 # whole: see warpsph.kernels.lists.fill_full)
                 if nb.start[i + 1] <= nb.capacity and nb.count[i] < nb.start[i + 1] - nb.start[i]:
-                    return row(nb, p, params, me, i, xi, radius2, acc)
+                    return packed_row(nb, p, params, me, i, xi, radius2, acc)
             else:
                 nb.missed[0] = 1  # the same value from every thread: no race
             return cells(nb, p, params, me, xi, radius, acc)
