@@ -155,6 +155,7 @@ def measure_run(n1: int, precision: Precision, threads: int, steps: int,
         dt = probe.summarize().dt_next
         sim = Simulation(BENCH_SCENE, None, dataclasses.replace(setup, t_end=steps * dt * 0.999),
                          options, Path(tmp) / "run")
+        sim.graph = None  # every step eager (not replayed from a graph): the timers see them
         spent = {"density": [], "forces": []}
         sim.scheme.stages = tuple(Timed(stage, spent[stage.name]) if stage.name in spent else stage
                                   for stage in sim.scheme.stages)
@@ -304,7 +305,9 @@ def main() -> None:
                          f"{r['step_ms'] / r['loops_ms']:.2f}"])
             print(rows[-1], flush=True)
     lines += ["", "### Whole step of a run", "",
-              "`Simulation.run` on the same particles: time-step control, the finite / h / domain "
+              "`Simulation.run` on the same particles, every step eager (not replayed from a "
+              "graph, so that the stages' timers see them): time-step control, the finite / h / "
+              "domain "
               "guard, diagnostics every step, sorting by cell every 10 steps, one output (VTK + "
               "HDF5) at the end; against the time its density and force stages took in those "
               "steps (including the refresh at the output). List builds: the run's, with the "

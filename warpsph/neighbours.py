@@ -355,9 +355,9 @@ class NeighbourSearch:
         """A new struct with ``changes``: the launches recorded with the old one are not
         replayed with stale fields (warpsph.launch records arguments by identity)."""
         new = Neighbours()
-        for name in ("grid", "start", "count", "index", "packed", "capacity", "skin", "n_moving", "slab",
-                     "rows", "id", "reach", "missed", "cell_start", "cell_index", "cell_first",
-                     "cell_dims", "cell_width"):
+        for name in ("grid", "start", "count", "index", "packed", "capacity", "skin", "n_moving",
+                     "slab", "rows", "id", "reach", "missed", "cell_start", "cell_index",
+                     "cell_first", "cell_dims", "cell_width"):
             setattr(new, name, changes.get(name, getattr(self.struct, name)))
         self.struct = new
 

@@ -281,10 +281,10 @@ def list_kernels(T):
         largest h whose support holds i), written to ``h_build`` (``keep``: read from it, a
         restart's), scanned from the cells about x_i in their order, packed
         (warpsph.kernels.loop.packed_row: 2 B a candidate, half an index's) into its room (none
-        where it lies beyond ``capacity``); its count of entries and its reach. A row whose candidates outgrew its
-        room (count >= room) is not filled again, unlike a half list's: the passes scan the
-        cells for it instead, with the same sums (in the expanding free cube of
-        benchmarks/throughput.py some row outgrew its room at 26 of 27 builds, and the second
+        where it lies beyond ``capacity``); its count of entries and its reach. A row whose
+        candidates outgrew its room (count >= room) is not filled again, unlike a half list's:
+        the passes scan the cells for it instead, with the same sums (in the expanding free cube
+        of benchmarks/throughput.py some row outgrew its room at 26 of 27 builds, and the second
         fill of every row doubled the build), and the next build reserves from its count."""
         i = wp.tid() + offset
         first = nb.start[i]

@@ -23,12 +23,13 @@ for every candidate j with r_ij < radius (``me`` holds what the kernel loaded of
 - ``"full"``: a full Verlet list for a pass radius that varies per particle and step (adaptive
   h): every candidate within ``reach[i] + skin`` of i, i itself included, on i's row, in the
   order of the build's cells (the particles binned at the build, warpsph.kernels.lists; x
-  slowest, within a cell by index), packed (:func:`packed_row`: 2 B a candidate). A pass of radius up to ``reach[i]`` reads the row; a
-  larger one (h grew past the row's reach: it sets ``missed``, and the step report makes the
-  next step rebuild), or a row beyond the capacity, scans those cells about x_i, widened by the
-  skin: the same candidates in the same order, so the sums are the same bit for bit either way
-  (and so the same on 1 or K ranks, whose capacities differ); so does a row whose candidates
-  outgrew the room its build reserved (the next build reserves more).
+  slowest, within a cell by index), packed (:func:`packed_row`: 2 B a candidate). A pass of
+  radius up to ``reach[i]`` reads the row; a larger one (h grew past the row's reach: it sets
+  ``missed``, and the step report makes the next step rebuild), or a row beyond the capacity,
+  scans those cells about x_i, widened by the skin: the same candidates in the same order, so
+  the sums are the same bit for bit either way (and so the same on 1 or K ranks, whose
+  capacities differ); so does a row whose candidates outgrew the room its build reserved (the
+  next build reserves more).
 
 Either way the distance test below keeps the candidates inside ``radius``, and each pair
 function decides what r = 0 means for its sums (the self term of a density sum; no gradient).
