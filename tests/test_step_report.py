@@ -167,11 +167,21 @@ class Transfers:
                                         ("dam-break", ["dx=0.1", "t_end=0.05"])])
 def test_one_small_read_per_step_between_outputs(tmp_path, monkeypatch, scene, sets):
     """Between two outputs every step reads exactly one record of the step report back and
-    writes nothing to the device."""
+    writes nothing to the device (on the CPU, through a view of the record's memory made once:
+    no ``.numpy()`` at all)."""
     transfers = Transfers(monkeypatch)
     steps = []
     write_output = Simulation.write_output
     record = Simulation.record
+    read = StepReport.read
+    decoded = []
+
+    def counted_read(report):
+        if transfers.on:
+            decoded.append(1)
+        return read(report)
+
+    monkeypatch.setattr(StepReport, "read", counted_read)
 
     def output(sim, index):
         transfers.on = False
@@ -194,5 +204,7 @@ def test_one_small_read_per_step_between_outputs(tmp_path, monkeypatch, scene, s
     # every step one record (its bytes); the output step also its refreshed record and one
     # clock write (one float64)
     record_bytes = wp.types.type_size_in_bytes(Report)
-    assert len(reads) == len(steps) + 1 and set(reads) == {record_bytes}, transfers.log[:20]
+    assert len(decoded) == len(steps) + 1
+    copies = 0 if wp.get_device(DEVICE).is_cpu else len(decoded)
+    assert len(reads) == copies and set(reads) <= {record_bytes}, transfers.log[:20]
     assert record_bytes < 1024 and writes in ([], [8])

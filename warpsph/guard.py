@@ -25,9 +25,14 @@ FLOAT32_RESOLUTION_LIMIT = 2e-3
 GUARDED = ("x", "v", "u", "rho", "h", "pressure")
 
 
+def float32_spacing(value: float) -> float:
+    """Spacing of float32 numbers at ``value``."""
+    return float(np.spacing(np.float32(value)))
+
+
 def float32_resolution(x: np.ndarray, h: np.ndarray) -> float:
     """Spacing of float32 numbers at the largest coordinate over the smallest h."""
-    return float(np.spacing(np.float32(np.abs(x).max())) / np.min(h))
+    return float32_spacing(np.abs(x).max()) / float(np.min(h))
 
 
 def float32_resolution_message(x: np.ndarray, h: np.ndarray) -> str:
@@ -62,8 +67,9 @@ class Guard:
             self(view(), step, t)
             raise SimulationError(f"the step report of step {step} (t = {t:.6g}) shows a fault "
                                   "the particles do not: a bug, please report it")
-        if self.precision is Precision.FLOAT32:
-            resolution = float32_resolution(lower + upper, summary.h_min)
+        if self.precision is Precision.FLOAT32:  # (plain floats: NumPy's reductions on six
+            # numbers took 3/4 of the check)
+            resolution = float32_spacing(max(map(abs, lower + upper))) / summary.h_min
             self.resolution_max = max(self.resolution_max, resolution)
             if resolution > FLOAT32_RESOLUTION_LIMIT:
                 self(view(), step, t)

@@ -95,6 +95,10 @@ class StepReport:
         self._record_bytes = wp.array(ptr=self.record.ptr, dtype=wp.uint8, device=dev,
                                       shape=(wp.types.type_size_in_bytes(Report),))
         self._record_dtype = self.record.numpy().dtype
+        self._names = (self._record_dtype.names, self._record_dtype["totals"].names)
+        #: on the CPU, .numpy() is a view of the record's memory: made once
+        self._host_record = (self._record_bytes.numpy().view(self._record_dtype)
+                             if wp.get_device(dev).is_cpu else None)
         self.clock = wp.zeros(len(CLOCK), dtype=wp.float64, device=dev)
         self.dt = scheme.leapfrog.dt  # the time steps the step's kernels read
         self.newton_failed = scheme.newton_failed
@@ -174,9 +178,12 @@ class StepReport:
 
     def read(self) -> Summary:
         """The record, copied to the host (the step's one transfer) and decoded."""
-        array = self._record_bytes.numpy().view(self._record_dtype)
-        r = dict(zip(array.dtype.names, array.tolist()[0]))  # plain Python values, at once
-        tot = dict(zip(array.dtype["totals"].names, r["totals"]))
+        array = self._host_record
+        if array is None:
+            array = self._record_bytes.numpy().view(self._record_dtype)
+        names, totals = self._names
+        r = dict(zip(names, array.tolist()[0]))  # plain Python values, at once
+        tot = dict(zip(totals, r["totals"]))
         if self._global is not None:  # several ranks
             r["newton_failed"] = self._global[0]
             r["points"] = self._global[1] + list(r["points"])[len(self._global[1]):]

@@ -21,6 +21,7 @@ particle the same result as eager stepping, on any number of threads.
 
 from __future__ import annotations
 
+import ctypes
 import time
 
 import warp as wp
@@ -131,7 +132,7 @@ class ThreadGraphs:
         helpers = crew(len(self.graphs))
         helpers.wait()  # through the last replay (at once, unless it failed)
         timed_out = self.recording.timed_out
-        self.recording.counter.zero_()
+        ctypes.memset(self.recording.counter.ptr, 0, 4)  # (CPU memory; zero_() took 20 us)
         helpers.start(self._replay, len(self.graphs))  # not joined: thread 0's replay ends at
         # a barrier every helper reaches after its last launch
         start = time.perf_counter()
