@@ -192,11 +192,14 @@ def bin_box(dim: int, radius: float, lower, upper, box: tuple | None) -> tuple:
 
 def unpack_row(entries: np.ndarray, i: int) -> np.ndarray:
     """The particle indices of full row i from its packed int16 entries
-    (warpsph.kernels.loop.packed_row), as NumPy does it."""
+    (warpsph.kernels.loop.packed_row), as NumPy does it (an escape cut off at the end: the
+    candidates before it)."""
     entries = entries.astype(np.int64)
     out, j, k = [], i, 0
     while k < len(entries):
         if entries[k] == ESCAPE:
+            if k + 2 >= len(entries):
+                break
             j = ((entries[k + 1] & 0xFFFF) << 15) | entries[k + 2]
             k += 3
         else:
@@ -315,13 +318,15 @@ class NeighbourSearch:
 
     def candidates(self, which=None) -> list[np.ndarray]:
         """The candidates of the rows ``which`` (default: all) as particle indices, copies on
-        the host (a full list's unpacked, :func:`unpack_row`); a row beyond the capacity, or a
-        full one whose candidates outgrew its room, is not whole."""
+        the host (a full list's unpacked, :func:`unpack_row`); of a row beyond the capacity,
+        or one whose candidates outgrew its room, what its room holds (the last place is the
+        fill's scratch)."""
         nb = self.struct
         start, count = nb.start.numpy().copy(), nb.count.numpy().copy()
         entries = (nb.packed if self.full else nb.index).numpy()
         which = range(self.n) if which is None else which
-        rows = [entries[start[i]:start[i] + count[i]].copy() for i in which]
+        held = np.minimum(count, np.maximum(np.diff(start) - 1, 0))
+        rows = [entries[start[i]:start[i] + held[i]].copy() for i in which]
         return [unpack_row(r, i) for r, i in zip(rows, which)] if self.full else rows
 
     def invalidate(self) -> None:
@@ -362,7 +367,8 @@ class NeighbourSearch:
         self.struct = new
 
     def reserve(self, entries: int) -> None:
-        """Room for ``entries`` candidates (with headroom); the next update rebuilds. A full
+        """Room for ``entries`` entries (a half row's candidates, a full row's packed ones;
+        with headroom); the next update rebuilds. A full
         list's rows beyond the capacity scan the build's cells instead, with the same sums, so
         it takes the room at its next build, when one is due (the rebuilds, and the sums, are
         then the same whatever the capacity: on 1 or K ranks)."""
@@ -503,9 +509,10 @@ class NeighbourSearch:
 
     def sorted(self, order: wp.array | None, launch) -> None:
         """The particles were sorted, new particle k being old ``order[k]`` (a device array;
-        None: unknown). A row's count does not depend on the indices (a pair's row is chosen
-        by slab and id), so the counts follow the particles and the next build reserves from
-        them; without ``order`` it counts its rows first."""
+        None: unknown). A half row's count does not depend on the indices (a pair's row is
+        chosen by slab and id), so the counts follow the particles and the next build reserves
+        from them (a full row's packed entries, whose escapes do depend on them, nearly:
+        warpsph.kernels.lists); without ``order`` it counts its rows first."""
         if self.mode != "list" or not self.counted:
             return
         if order is None:

@@ -31,7 +31,7 @@ class Summary:
     landing: bool  # the next step lands on the next output time
     limiter_next: str
     newton_failed: bool
-    list_entries: int  # the neighbour list's candidates (0 without a list)
+    list_entries: int  # the neighbour list's entries (0 without a list)
     list_missed: bool  # a pass reached past a full list's row (the next step rebuilds it)
     displacement: float  # the largest distance from the last list build
     inside_obstacles: int  # fluid particles inside an obstacle

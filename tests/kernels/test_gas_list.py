@@ -78,17 +78,26 @@ def escapes(search):
     """The escaped candidates of a full list's rows (warpsph.kernels.loop.packed_row)."""
     nb = search.struct
     start, count, packed = nb.start.numpy(), nb.count.numpy(), nb.packed.numpy()
-    return sum(int(unpacked_escapes(packed[start[i]:start[i] + count[i]]))
+    return sum(unpacked_escapes(packed[start[i]:start[i] + count[i]])[0]
                for i in range(search.n))
 
 
 def unpacked_escapes(entries):
-    k, found = 0, 0
+    """The escapes of a row's entries, and whether its last candidate is one."""
+    k, found, escaped = 0, 0, False
     while k < len(entries):
         escaped = entries[k] == ESCAPE
         found += escaped
         k += 3 if escaped else 1
-    return found
+    return found, escaped
+
+
+def ending_in_escapes(search):
+    """The rows of a full list whose last candidate is escaped."""
+    nb = search.struct
+    start, count, packed = nb.start.numpy(), nb.count.numpy(), nb.packed.numpy()
+    return [i for i in range(search.n)
+            if unpacked_escapes(packed[start[i]:start[i] + count[i]])[1]]
 
 
 @pytest.mark.parametrize("dim, n", [(2, 300), (3, 300), (2, 40000)])
@@ -171,8 +180,10 @@ def test_rows_past_their_reach_or_beyond_the_capacity_scan_the_cells_bit_for_bit
     assert_same(grid, listed)
     scheme, p = converged(3, "list")
     search = scheme.neighbours
-    search._replace(index=wp.zeros(500, dtype=wp.int32, device=DEVICE), capacity=500)
+    search._replace(packed=wp.zeros(500, dtype=wp.int16, device=DEVICE), capacity=500)
+    search.wanted = 0  # (else the build takes the room the report asked for)
     scheme.stage("neighbours")(p)
+    assert search.struct.capacity == 500
     p.h.assign(h)
     small = passes(scheme, p, STAGES[1:])
     assert (search.struct.start.numpy()[1:] > 500).mean() > 0.9  # most rows past it
@@ -201,18 +212,25 @@ def scheme_summary(scheme, p):
     return report.read()
 
 
-def test_a_row_uses_its_room_but_the_last_place_and_one_that_outgrew_it_scans_the_cells():
+@pytest.mark.parametrize("dim, n", [(3, 300), (2, 40000)])
+def test_a_row_uses_its_room_but_the_last_place_and_one_that_outgrew_it_scans_the_cells(dim, n):
     """Rooms of exactly count + 1 places hold every row whole (the fill writes each candidate,
     inside or not, at the next free place: a row that had exactly filled its room lost its
     last neighbour to the candidates after it); a row in a room of count places (it outgrew
     it) is not filled again: the passes scan the cells for it, with the same sums bit for bit,
-    and the next build reserves from its count."""
-    scheme, p = converged(3, "list")
+    and the next build reserves from its count. (40000 particles in random order: rows with
+    escapes, some ending in one.)"""
+    scheme, p = converged(dim, "list", n=n)
     scheme.stage("neighbours")(p)
     h = p.h.numpy().copy()  # where the density iteration starts
     listed = passes(scheme, p, STAGES[1:])
     search, nb = scheme.neighbours, scheme.neighbours.struct
-    expected = search.candidates()
+    ending = ending_in_escapes(search)
+    assert (len(ending) > 0) == (n > PACKED_LIMIT)
+    # the rows checked: all of 300; of 40000, those that end in an escape and 300 others
+    which = (range(n) if n <= 300 else
+             sorted(set(ending) | set(np.random.default_rng(6).choice(n, 300).tolist())))
+    expected = search.candidates(which)
     count = nb.count.numpy().copy()
     T = scheme.model.scalar
     growth = T(search.radius + 0.5 * search.skin_h)
@@ -224,9 +242,10 @@ def test_a_row_uses_its_room_but_the_last_place_and_one_that_outgrew_it_scans_th
                                                    p.h_reach, p.h_build, 1, growth,
                                                    nb.capacity], device=DEVICE)
         np.testing.assert_array_equal(nb.count.numpy(), count)  # the candidates, all counted
-        if extra:
-            for row, want in zip(search.candidates(), expected):
-                np.testing.assert_array_equal(row, want)
+        rows = search.candidates(which)
+        for i, row, want in zip(which, rows, expected):
+            # (one that outgrew its room: what lies in it unpacks to the row's beginning)
+            np.testing.assert_array_equal(row, want if extra or i % 2 else want[:len(row)])
         p.h.assign(h)
         again = passes(scheme, p, STAGES[1:])
         for name in OUTPUTS:

@@ -9,7 +9,9 @@ nothing while the flag is clear, so the host never waits for it), so a half list
 whole (a full list's passes scan the cells for such a row instead: :func:`fill_full`). A
 list's first build (at a run's start, a restart, a redistribution over ranks, after the
 host's sort) counts first, with a fill into no room; the device's sort of the particles
-carries the counts along (a row's count does not depend on the indices, see below). In the
+carries the counts along (a half row's count does not depend on the indices, see below; a
+full row's packed entries do, a little: an escape takes 3, so after a sort a row may outgrow
+its room, and the passes scan its cells until the next build reserves from its count). In the
 main job none of the 656 builds filled twice (while each sort made the next build count, 12 of
 the 253 others did; with an eighth plus 2 of room, 178).
 
@@ -179,8 +181,9 @@ def list_kernels(T):
             """Row i's candidates among the binned particles in the cells [lower, upper] (each
             column of z cells one contiguous run of them; with one z cell, 2-D, each column of
             y cells) within the radius and ranked above ``rank_i`` (later in (slab, id) order;
-            ``lowest``: all), written from ``first + c``; the count so far (of entries: a
-            packed candidate takes 1, or 3 where it lies too far from the one before). Without
+            ``lowest``: all; a packed row, a full one, takes all whatever ``rank_i``), written
+            from ``first + c``; the count so far (of entries: a packed candidate takes 1, or 3
+            where it lies too far from the one before). Without
             a branch: each candidate is written at the row's next free place, inside or not,
             and counts if inside, so ``reserved`` places hold ``reserved - 1`` (the last is
             the scratch; none: counts only); the test that the branch took fails a quarter of
@@ -209,7 +212,7 @@ def list_kernels(T):
                             far = int(wp.abs(d) > PACKED_LIMIT)
                             if reserved > 0:
                                 nb.packed[non_negative(first + wp.min(c, last))] = wp.int16(d)
-                                if far != 0:  # ESCAPE and j (1 in 10^4 at 10^6 particles)
+                                if far != 0:  # ESCAPE and j (7 in 10^5 at 10^6 particles)
                                     nb.packed[non_negative(first + wp.min(c, last))] = \
                                         wp.int16(ESCAPE)
                                     nb.packed[non_negative(first + wp.min(c + 1, last))] = \

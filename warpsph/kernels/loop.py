@@ -50,11 +50,11 @@ from .common import vector_maps, vector_type
 class Neighbours:
     grid: wp.uint64  # the hash grid (in "list" mode over the positions at the build)
     start: wp.array(dtype=wp.int32)  # CSR offsets of the rows' room, n + 1 ("list" mode)
-    count: wp.array(dtype=wp.int32)  # the candidates of each row (a full row's: all of them,
-    # more than its room where it outgrew it, and then not read)
+    count: wp.array(dtype=wp.int32)  # the entries of each row (a half row's: its candidates;
+    # a full row's packed ones, more than its room where it outgrew it, and then not read)
     index: wp.array(dtype=wp.int32)  # a half list's candidates, by particle
     packed: wp.array(dtype=wp.int16)  # a full list's candidates, packed (packed_row)
-    capacity: int  # entries of index that hold rows
+    capacity: int  # entries of index (half) or packed (full) that hold rows
     skin: wp.float32  # the list radius less the pass radius, as a float32
     n_moving: int  # the moving particles come first
     slab: wp.array(dtype=wp.int32)  # each particle's slab at the build ("list" mode)
@@ -149,7 +149,7 @@ def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid", 
         """``pair`` folded over the candidates of i's full row inside the radius. The row is
         packed as int16 entries: each candidate's difference from the one before (the first's
         from i), or where that exceeds PACKED_LIMIT (rare in the memory order the runner sorts
-        the particles into: 1 in 10^4 candidates at 10^6 particles in 3-D), ESCAPE and the
+        the particles into: 7 in 10^5 candidates at 10^6 particles in 3-D), ESCAPE and the
         index in two entries; the same candidates as int32 indices in half the memory, and the
         same speed (benchmarks/RESULTS.md)."""
         k = nb.start[i]

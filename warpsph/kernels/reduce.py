@@ -71,7 +71,7 @@ class Report:
     landing: int  # ... whether it lands on the next output time ...
     criterion: wp.float64  # ... and the scheme's criterion that set it (OUTPUT_CRITERION)
     newton_failed: int  # a smoothing-length iteration failed since the last report
-    list_entries: int  # the neighbour list's candidates (more than its capacity: rebuild)
+    list_entries: int  # the neighbour list's entries (more than its capacity: rebuild)
     list_missed: int  # a pass reached past a full list's row since the last report (rebuild)
     points: Probes  # the point probes' values (the scheme's point-probe kernel)
     totals: Totals
