@@ -170,17 +170,21 @@ class StepReport:
         its point) kept aside for :meth:`read`."""
         from .parallel.record import combine_record
 
-        record = self._record_bytes.numpy().view(self._record_dtype).copy()
+        record = self._record_view().copy()
         totals, failed, missed, values = combine_record(self.ranks, record, self.point_owners)
         self._global_bytes.assign(totals.view(np.uint8))
         self._finish_global.launch()
         self._global = (failed, values, missed)
 
+    def _record_view(self) -> np.ndarray:
+        """The record as its NumPy dtype: on the CPU the view made once, elsewhere a copy."""
+        if self._host_record is not None:
+            return self._host_record
+        return self._record_bytes.numpy().view(self._record_dtype)
+
     def read(self) -> Summary:
         """The record, copied to the host (the step's one transfer) and decoded."""
-        array = self._host_record
-        if array is None:
-            array = self._record_bytes.numpy().view(self._record_dtype)
+        array = self._record_view()
         names, totals = self._names
         r = dict(zip(names, array.tolist()[0]))  # plain Python values, at once
         tot = dict(zip(totals, r["totals"]))

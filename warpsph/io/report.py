@@ -32,10 +32,11 @@ class CsvTable:
         head = buffer.getvalue()
         buffer.seek(0)
         buffer.truncate()
-        fmt = self._float
-        writer.writerows([fmt(v) if isinstance(v, float) else v for v in row]
-                         for row in self._pending)
-        self.lines.append(buffer.getvalue())  # (the rows of this write as one string)
-        self._pending.clear()
+        if self._pending:
+            fmt = self._float
+            writer.writerows([fmt(v) if isinstance(v, float) else v for v in row]
+                             for row in self._pending)
+            self.lines.append(buffer.getvalue())  # (the rows since the last write, one string)
+            self._pending.clear()
         with atomic_path(path) as tmp:
             tmp.write_text(head + "".join(self.lines))
