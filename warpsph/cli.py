@@ -38,6 +38,8 @@ def _parser() -> argparse.ArgumentParser:
     show = sub.add_parser("show", help="parameters, defaults, units and stages of a scene",
                           parents=[common])
     show.add_argument("scene")
+    show.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
+                      help="show the scene with this parameter changed (repeatable)")
     run = sub.add_parser("run", help="run a scene", parents=[common])
     run.add_argument("scene", help="built-in scene name or path of a scene script")
     run.add_argument("--out", type=Path, help="output directory (default runs/<scene>-<time>)")
@@ -143,7 +145,7 @@ def cmd_show(args) -> int:
     from .particles import Model
     from .schemes import build_scheme
 
-    scene, params = _scene_and_params(args.scene, [])
+    scene, params = _scene_and_params(args.scene, args.sets)
     print(f"{scene.name}: {scene.summary}\n\nparameters (override with --set NAME=VALUE):")
     for name, value, unit, doc in describe(params):
         print(f"  {name:18s} {value:>14s}  {unit:16s} {doc}")
@@ -152,7 +154,8 @@ def cmd_show(args) -> int:
                   n_fluid=setup.initial.n_fluid)
     _init_warp()
     walls = model.n - model.n_moving
-    print(f"\nparticles at the defaults: {model.n_moving} fluid" + (f", {walls} wall" if walls else ""))
+    where = "with these parameters" if args.sets else "at the defaults"
+    print(f"\nparticles {where}: {model.n_moving} fluid" + (f", {walls} wall" if walls else ""))
     for box in setup.solids:
         print(f"solid {'wall' if box.wall else 'body'}: box {box.describe()}")
     print(f"\nscheme ({type(setup.physics).__name__}):")

@@ -47,6 +47,13 @@ class NeighbourMode(enum.Enum):
     GRID = "grid"  # the hash grid's query, rebuilt every step
 
 
+class PressureSolver(enum.Enum):
+    """How the water scheme gets its pressure (warpsph.schemes.water, warpsph.schemes.dfsph)."""
+
+    WCSPH = "wcsph"  # weakly compressible: the Tait equation of state of the density
+    DFSPH = "dfsph"  # incompressible: divergence-free SPH (Bender & Koschier 2015, 2017)
+
+
 class Precision(enum.Enum):
     FLOAT32 = "float32"
     FLOAT64 = "float64"

@@ -46,9 +46,10 @@ class Leapfrog:
         q, dq, _ = self.integrated
         return f"kick: v += dt a, {q} += dt {dq}"
 
-    def drift(self, p, step: str = "half") -> None:
-        """x += ``step`` (a name of STEPS) v."""
-        self.model.launch(self._drift, self.n, [p.v, self.dt, STEPS[step], p.x],
+    def drift(self, p, step: str = "half", velocities=None) -> None:
+        """x += ``step`` (a name of STEPS) v (or ``velocities``)."""
+        v = p.v if velocities is None else velocities
+        self.model.launch(self._drift, self.n, [v, self.dt, STEPS[step], p.x],
                           min_chunk=STREAMING_CHUNK)
 
     def predict(self, p, step: str = "half") -> None:

@@ -47,8 +47,9 @@ class StepGraph:
     @staticmethod
     def wanted(sim: Simulation) -> bool:
         """Whether a run records its steps: on one rank (several exchange ghosts on the host
-        within a step), and on several CPU threads only where their barriers can yield."""
-        return not sim.ranks.parallel and (wp.get_device(sim.model.device).is_cuda
+        within a step), and on several CPU threads only where their barriers can yield; not a scheme
+        that reads results back within a step (``Scheme.graphable``)."""
+        return sim.scheme.graphable and not sim.ranks.parallel and (wp.get_device(sim.model.device).is_cuda
                                            or sim.model.launch.threads == 1
                                            or thread_graphs.YIELDS)
 

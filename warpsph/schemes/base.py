@@ -58,6 +58,10 @@ class Scheme:
     #: names of the time-step criteria, by the codes the report's time_step returns
     criteria: tuple[str, ...]
 
+    #: whether a step may be recorded once and replayed (warpsph.step_graph): not where the
+    #: step reads results back to decide its launches
+    graphable = True
+
     #: kinematic conditions on the velocities after each kick (each a callable of the
     #: particles with ``name``, ``describe()`` and ``kernels``: the walls' no-penetration)
     constraints: tuple = ()

@@ -359,18 +359,26 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
 
 
 @functools.cache
-def pressure_probe_kernel(kind: SmoothingKind, dim: int, T):
+def pressure_probe_kernel(kind: SmoothingKind, dim: int, T, scheme: str = "water"):
     """Kernel: the fluid's pressure at each probe point, extrapolated from the fluid around it as
     a wall particle's is (Adami, Hu & Adams 2012, eq. 27, at rest): (sum_f p_f W + g . sum_f
     rho_f (x - x_f) W) / sum_f W over the fluid on the side of the point's normal (every fluid
     particle where the normal is zero), through the grid's query, widened by a list's skin
     where there is one (the build's grid finds the fluid that has moved since); NaN where no
-    fluid reaches the point."""
+    fluid reaches the point. ``scheme``: whose particles, "water" or "dfsph" (the same fields
+    pressure, rho_pred, kind and x)."""
     V = vector_type(T)
     sm = smoothing(kind, dim, T)
     shape, norm = sm.f, sm.norm
     support = T(sm.support)
-    Particles, Params = water_particles(T), water_struct(T)
+    Params = water_struct(T)
+    module = module_name(T, dim, kind)
+    if scheme == "water":
+        Particles = water_particles(T)
+    else:
+        from ..dfsph.kernels import dfsph_module, dfsph_particles
+
+        Particles, module = dfsph_particles(T), dfsph_module(T, dim, kind)
 
     @wp.struct
     class ProbeSelf:
@@ -395,7 +403,7 @@ def pressure_probe_kernel(kind: SmoothingKind, dim: int, T):
 
     loop = neighbour_loop(probe_pair, Particles, Params, ProbeSelf, ProbeSums, T, "grid")
 
-    @wp.kernel(module=module_name(T, dim, kind), enable_backward=False)
+    @wp.kernel(module=module, enable_backward=False)
     def pressure_at(offset: int, nb: Neighbours, p: Particles, params: Params,
                     points: wp.array(dtype=V), normals: wp.array(dtype=V),
                     values: wp.array(dtype=wp.float64)):

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ...config import NeighbourMode, SmoothingKind, param
+from ...config import NeighbourMode, PressureSolver, SmoothingKind, param
 from ...kernels.smoothing import SUPPORT
 
 
@@ -43,6 +43,25 @@ class WaterNumerics:
     neighbours: NeighbourMode = param(NeighbourMode.LIST, "neighbour search: list (Verlet list "
                                       "with a skin, reused over steps) or grid (every step)")
     skin: float = param(0.3, "the Verlet list's skin, in units of h", gt=0.0, le=2.0)
+    solver: PressureSolver = param(PressureSolver.WCSPH, "pressure solver: wcsph (weakly "
+                                   "compressible, the Tait equation) or dfsph (incompressible: "
+                                   "divergence-free SPH, Bender & Koschier 2017)")
+    density_error: float = param(0.05, "dfsph: the density solver's tolerance on the fluid's "
+                                 "mean density excess", "%", gt=0.0, le=10.0)
+    divergence_error: float = param(0.1, "dfsph: the divergence solver's tolerance on the "
+                                    "fluid's mean density rate times dt", "%", gt=0.0, le=10.0)
+    min_iterations: int = param(2, "dfsph: the fewest iterations of the density solver", ge=1,
+                                le=100)
+    max_iterations: int = param(100, "dfsph: the most iterations of either solver (a solve "
+                                "that has not converged by then stops the run)", ge=1, le=10000)
+    relaxation: float | None = param(None, "dfsph: the share of its Jacobi step each iteration "
+                                     "takes; auto: 1 in 2-D (Bender & Koschier's), 0.7 in 3-D "
+                                     "(at 1 the density solver diverged there at eta 1.5, 113 "
+                                     "neighbours)", gt=0.0, le=1.0)
+    dfsph_cfl: float = param(0.4, "dfsph: dt = dfsph_cfl dx / max |v| (SPlisHSPlasH's rule, "
+                             "0.4 particle diameters at its dam break's cflFactor 1)", gt=0.0,
+                             le=1.0)
+    dt_max: float = param(0.005, "dfsph: the largest time step", "s", gt=0.0)
 
     def water_physics(self, dim: int, height: float, dx: float) -> WaterPhysics:
         """The physics of a scene with these numerics, water ``height`` deep at rest, particles
@@ -84,6 +103,21 @@ class WaterPhysics(WaterNumerics):
         """The fixed smoothing length, eta dx."""
         return self.eta * self.dx
 
+    @property
+    def jacobi_relaxation(self) -> float:
+        """``relaxation``, or its default for the dimension: 1 in 2-D, 0.7 in 3-D (the 3-D dam
+        break at a/20 diverged at 1, ran at 0.85, 0.8 and 0.7, the last two to the same front;
+        in 2-D 0.7 took twice the iterations of 1 and 0.5 stalled)."""
+        if self.relaxation is not None:
+            return self.relaxation
+        return 1.0 if self.dim < 3 else 0.7
+
+    @property
+    def nu(self) -> float:
+        """The kinematic viscosity of the artificial viscosity, alpha h c0 / (2 (d + 2))
+        (Monaghan 2005, eq. 4.7); the incompressible solver's laminar viscosity."""
+        return self.alpha * self.h * self.c0 / (2 * (self.dim + 2))
+
     def hydrostatic_series(self, dtype) -> bool:
         """Whether the delta-SPH hydrostatic correction's argument rho0 g . x_ji / B stays within
         the range of its series in precision ``dtype`` for every pair (|x_ji| < support h)."""
@@ -96,16 +130,26 @@ class WaterPhysics(WaterNumerics):
         """Density of water at rest ``depth`` below a free surface: dp/dz = -rho g with the Tait
         equation, integrated exactly, rho = rho0 (1 + (6/7) rho0 g depth / B)^(1/6) (the
         incompressible p = rho0 g depth instead leaves the water heavier than its pressure
-        holds by rho - rho0: a still tank started from it settled 0.5 % above rho0 g depth)."""
+        holds by rho - rho0: a still tank started from it settled 0.5 % above rho0 g depth).
+        Incompressible water (``solver=dfsph``): rho0."""
+        if self.solver is PressureSolver.DFSPH:
+            return np.full_like(np.asarray(depth, dtype=float), self.rho0)
         return self.rho0 * (1.0 + 6.0 / 7.0 * self.rho0 * self.g * depth / self.tait_b) ** (1.0 / 6.0)
 
     def hydrostatic_pressure(self, depth):
         """The Tait pressure of :meth:`hydrostatic_density`: B ((rho/rho0)^7 - 1), which is
-        rho0 g depth (1 + g depth / (2 c0^2)) to second order."""
+        rho0 g depth (1 + g depth / (2 c0^2)) to second order; incompressible water's
+        rho0 g depth."""
+        if self.solver is PressureSolver.DFSPH:
+            return self.rho0 * self.g * np.asarray(depth, dtype=float)
         return self.tait_b * ((self.hydrostatic_density(depth) / self.rho0) ** 7 - 1.0)
 
     def scheme(self, model, solids: tuple = ()):
         """The water scheme for ``model``, its walls filling ``solids`` (warpsph.geometry.Box)."""
+        if self.solver is PressureSolver.DFSPH:
+            from ..dfsph.scheme import DFSPHScheme
+
+            return DFSPHScheme(self, model, solids)
         from .scheme import WaterScheme
 
         return WaterScheme(self, model, solids)

@@ -2,12 +2,17 @@
 
 from ...particles import Element, Field, scalar, vector
 
-FIELDS = (
+#: what every water particle carries, whichever the pressure solver
+MOTION = (
     vector("x", "position", restart=True),
     vector("v", "velocity", restart=True),
     scalar("m", "mass", restart=True),
     Field("id", Element.INT, "particle id, fixed at creation", restart=True),
     Field("kind", Element.INT, "0 fluid, 1 wall", restart=True),
+)
+
+FIELDS = (
+    *MOTION,
     scalar("rho", "density, integrated by the continuity equation (fluid)", restart=True),
     scalar("pressure", "Tait pressure (fluid), extrapolated (walls)"),
     scalar("pressure_term", "P / rho^2, the pair force's share of each particle"),

@@ -28,6 +28,20 @@ class WaterReportParams:
     gravity: wp.vec3d
 
 
+@wp.func
+def fold_fixed_h(acc: Totals, w: wp.float64, h: wp.float64, m: wp.float64, x: wp.vec3d,
+                 a: wp.vec3d, v: wp.vec3d, gravity: wp.vec3d) -> Totals:
+    """One water particle's potential energy -m g . x, the fixed h's range and sum, and the
+    time step's h / |a| and |v| (both water schemes' folds)."""
+    acc.potential -= w * m * wp.dot(gravity, x)
+    acc.h_min = wp.min(acc.h_min, h)
+    acc.h_max = wp.max(acc.h_max, h)
+    acc.h_sum += w * h
+    acc.criteria[1] = wp.min(acc.criteria[1], h / wp.length(a))
+    acc.criteria[2] = wp.max(acc.criteria[2], wp.length(v))
+    return acc
+
+
 @functools.cache
 def report_functions(T):
     Particles = water_particles(T)
@@ -42,13 +56,8 @@ def report_functions(T):
         e = params.tait_b / params.rho0 * ((s3 * s3 - wp.float64(1.0)) / wp.float64(6.0)
                                            + wp.float64(1.0) / s - wp.float64(1.0))
         acc.internal += w * m * e
-        acc.potential -= w * m * wp.dot(params.gravity, wp.vec3d(p.x[i]))
-        acc.h_min = wp.min(acc.h_min, h)
-        acc.h_max = wp.max(acc.h_max, h)
-        acc.h_sum += w * h
-        acc.criteria[1] = wp.min(acc.criteria[1], h / wp.length(wp.vec3d(p.accel[i])))
-        acc.criteria[2] = wp.max(acc.criteria[2], wp.length(wp.vec3d(p.v[i])))
-        return acc
+        return fold_fixed_h(acc, w, h, m, wp.vec3d(p.x[i]), wp.vec3d(p.accel[i]),
+                            wp.vec3d(p.v[i]), params.gravity)
 
     @wp.func
     def time_step(tot: Totals, params: WaterReportParams) -> wp.vec2d:

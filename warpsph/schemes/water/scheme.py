@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...kernels.smoothing import SUPPORT
+from ...config import PressureSolver
 from ...geometry import Lattice
 from ...particles import InitialConditions, Model
 from ..base import Conservation, Scheme
@@ -64,11 +65,7 @@ class WaterScheme(Scheme):
         return report_params(self.physics, self.h)
 
     def initial_fields(self, ic: InitialConditions) -> dict[str, np.ndarray]:
-        if ic.rho is None:
-            raise ValueError("water needs the initial density rho")
-        if np.any(ic.h != self.physics.h):
-            raise ValueError(f"water has a fixed h = eta dx = {self.physics.h:g} for every particle")
-        kind = np.zeros(len(ic.m), np.int32) if ic.kind is None else ic.kind
+        kind = water_kinds(ic, self.physics)
         return {**super().initial_fields(ic), "kind": kind, "rho": ic.rho, "rho_pred": ic.rho}
 
     def host(self, p) -> dict[str, np.ndarray]:
@@ -81,6 +78,16 @@ class WaterScheme(Scheme):
         return view
 
 
+def water_kinds(ic: InitialConditions, physics: WaterPhysics) -> np.ndarray:
+    """The particles' kinds (0 fluid, 1 wall) of water's initial conditions, which must give
+    every density and the one fixed h."""
+    if ic.rho is None:
+        raise ValueError("water needs the initial density rho")
+    if np.any(ic.h != physics.h):
+        raise ValueError(f"water has a fixed h = eta dx = {physics.h:g} for every particle")
+    return np.zeros(len(ic.m), np.int32) if ic.kind is None else ic.kind
+
+
 def water_initial(physics: WaterPhysics, fluid: Lattice, walls: Lattice,
                   surface: float) -> InitialConditions:
     """Fluid at hydrostatic density below ``surface`` followed by wall particles, at rest. A
@@ -88,6 +95,10 @@ def water_initial(physics: WaterPhysics, fluid: Lattice, walls: Lattice,
     volume it fills: with rho0 instead, the still tank's pressure came out 1.4 % high at the
     bottom, the particles' volumes short of the lattice by the hydrostatic compression); a wall
     particle's is rho0 times its cell's (its volume in the fluid pass, :func:`fluid_view_kernel`)."""
+    if physics.solver is PressureSolver.DFSPH:
+        from ..dfsph.scheme import dfsph_initial
+
+        return dfsph_initial(physics, fluid, walls)
     dim = physics.dim
     x = np.concatenate([fluid.x, walls.x])
     n, n_fluid = len(x), len(fluid)
