@@ -155,6 +155,12 @@ def test_study_refuses_several_ranks(tmp_path):
     assert "runs on one rank" in done.stderr and not (tmp_path / "s").exists()
 
 
+def test_the_incompressible_solver_refuses_several_ranks(tmp_path):
+    done = ranks_run(2, ["dam-break", "--set", "solver=dfsph", "--out", str(tmp_path / "d")])
+    assert done.returncode == 2 and done.stderr.count("\n") == 1
+    assert "solver=dfsph runs on one rank" in done.stderr and not (tmp_path / "d").exists()
+
+
 def test_failure_stops_every_rank_with_one_message(tmp_path):
     """A smoothing-length iteration allowed 2 passes fails at the box edges (as on one rank,
     tests/test_guards.py): one line naming the ranks of the particles, exit code 1."""

@@ -22,6 +22,10 @@ CASES = [
     ("noh", ["--set", "n=40", "--set", "t_end=0.15", "--precision", "float64", "--threads", "2"]),
     # point probes read the neighbour grid before the first step (a restart segfaulted there)
     ("dam-break-obstacle", ["--set", "dx=0.08", "--set", "t_end=0.12"]),
+    # the incompressible solver: its stiffnesses warm-start the next step
+    ("dam-break", ["--set", "dx=0.04", "--set", "t_end=0.1", "--set", "solver=dfsph"]),
+    ("dam-break-obstacle", ["--set", "dx=0.08", "--set", "t_end=0.12", "--set",
+                            "solver=dfsph"]),
 ]
 
 

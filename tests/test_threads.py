@@ -40,6 +40,8 @@ def final_snapshot(out, scene_name, sets, **options):
     ("sedov", ["dim=2", "n=50", "t_end=0.02", "formulation=kernel_average"], Precision.FLOAT64),
     # walls, continuity with diffusion, gravity: 5000 fluid + 1518 wall particles
     ("dam-break", ["t_end=0.05"], Precision.FLOAT64),
+    # the incompressible solver: iterations replayed as thread graphs, the pair table
+    ("dam-break", ["t_end=0.05", "solver=dfsph"], Precision.FLOAT32),
 ])
 def test_two_threads_are_bit_identical_to_one(tmp_path, scene_name, sets, precision):
     runs = [final_snapshot(tmp_path / f"threads-{k}", scene_name, sets, precision=precision,
