@@ -155,6 +155,8 @@ CASES = {
         ('PySPH', dict(P('db2d', '--dx 0.02 --tf 0.68', 0.1), a=1.0, H=2.0, dx=0.02)),
         ('warpsph f32', dict(W('dam-break', '', 'float32', 0.1), a=1.0, H=2.0, dx=0.02)),
         ('warpsph f64', dict(W('dam-break', '', 'float64', 0.1), a=1.0, H=2.0, dx=0.02)),
+        ('warpsph DFSPH', dict(W('dam-break', 'solver=dfsph', 'float32', 0.1), a=1.0, H=2.0,
+                               dx=0.02)),
         ('SPlisHSPlasH WCSPH', dict(S('wcsph', 2, 0.1), a=1.0, H=2.0, dx=0.02)),
         ('SPlisHSPlasH DFSPH', dict(S('dfsph', 2, 0.1), a=1.0, H=2.0, dx=0.02)),
     ]),
@@ -176,6 +178,8 @@ CASES = {
     'db3d20': ('db3d', 'dam break 3-D, dx a/20 = 0.05, t 0.68 s (warpsph and SPlisHSPlasH)', [
         ('warpsph', dict(W('dam-break', 'dim=3 dx=0.05', 'float32', 0.1), a=1.0, H=2.0,
                          dx=0.05)),
+        ('warpsph DFSPH', dict(W('dam-break', 'dim=3 dx=0.05 solver=dfsph', 'float32', 0.1),
+                               a=1.0, H=2.0, dx=0.05)),
         ('SPlisHSPlasH WCSPH', dict(S('wcsph', 3, 0.1), a=1.0, H=2.0, dx=0.05)),
         ('SPlisHSPlasH DFSPH', dict(S('dfsph', 3, 0.1), a=1.0, H=2.0, dx=0.05)),
     ]),
