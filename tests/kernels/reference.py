@@ -216,10 +216,12 @@ def tait_energies(m, rho, x, rho0, b, g):
     return float(m @ e), float(-(m @ (x @ g)))
 
 
-def no_penetration(x, v, boxes, contact):
+def no_penetration(x, v, boxes, contact, dt=0.0):
     """v after the walls' no-penetration condition: for each box (lower, upper) in turn, where
     x lies within ``contact`` of its surface (outside: from its closest point; inside: from
-    its nearest face, the distance negative) and v points towards it, v loses that component."""
+    its nearest face, the distance negative) and v points towards it, v loses that component.
+    ``dt`` (swept): where x would come within ``contact`` of it moving dt along the normal
+    component of v."""
     v = v.copy()
     for lower, upper in boxes:
         closest = np.clip(x, lower, upper)
@@ -234,6 +236,6 @@ def no_penetration(x, v, boxes, contact):
         n[inside, k[inside] % 3] = np.where(k[inside] < 3, -1.0, 1.0)
         d[inside] = -faces[inside, k[inside]]
         towards = np.einsum("ij,ij->i", v, n)
-        hit = (d < contact) & (towards < 0)
+        hit = (d + dt * towards < contact) & (towards < 0)
         v[hit] -= n[hit] * towards[hit, None]
     return v

@@ -135,12 +135,14 @@ def test_water_forces_match_numpy_and_add_gravity():
     assert not state.accel.numpy()[model.n_fluid:].any()  # walls do not move
 
 
+@pytest.mark.parametrize("swept", [False, True])
 @pytest.mark.parametrize("precision", [Precision.FLOAT32, Precision.FLOAT64])
-def test_no_penetration_matches_numpy(precision):
+def test_no_penetration_matches_numpy(precision, swept):
     """The walls' no-penetration condition (warpsph.kernels.solids) against NumPy: a tank's
     floor and two walls meeting in a concave corner and a box standing in it (2-D boxes in
     three components, the third unbounded), fluid around them in random positions and
-    velocities: the velocity towards each surface closer than the contact distance removed."""
+    velocities: the velocity towards each surface closer than the contact distance removed
+    (``swept``: that a drift of dt would bring closer along the normal)."""
     import warp as wp
 
     from warpsph.geometry import Box
@@ -162,11 +164,15 @@ def test_no_penetration_matches_numpy(precision):
     device_boxes, count = solid_boxes(boxes, DEVICE)
     xs = wp.array(x, dtype=V, device=DEVICE)
     vs = wp.array(v, dtype=V, device=DEVICE)
-    wp.launch(no_penetration_kernel(T), n, inputs=[0, xs, device_boxes, count, contact, vs],
-              device=DEVICE)
+    inputs = [0, xs, device_boxes, count, contact, vs]
+    dt = 0.0
+    if swept:  # what a drift of dt would bring within the contact distance
+        dt = 0.125  # (|v| ~ 1: over twice the contact distance)
+        inputs.append(wp.array([dt, dt / 2, 0.0], dtype=T, device=DEVICE))
+    wp.launch(no_penetration_kernel(T, swept), n, inputs=inputs, device=DEVICE)
     bounds = [(np.r_[b.lower, -UNBOUNDED], np.r_[b.upper, UNBOUNDED]) for b in boxes]
     expected = reference.no_penetration(x.astype(np.float64), v.astype(np.float64), bounds,
-                                        contact)
+                                        contact, dt)
     got = vs.numpy()
     changed = np.any(expected != v, axis=1)
     assert 200 < changed.sum() < n - 200  # many constrained, most free

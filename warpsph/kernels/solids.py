@@ -100,32 +100,61 @@ def inside_any(x: wp.vec3d, boxes: wp.array(dtype=SolidBox), count: int) -> int:
 
 
 @functools.cache
-def no_penetration_kernel(T):
+def no_penetration_kernel(T, swept: bool = False, module: str | None = None):
     """Kernel over the fluid: v loses its component towards every box whose surface lies
-    closer to x than ``contact`` (the module's docstring)."""
+    closer to x than ``contact`` (the module's docstring). ``swept``: that a drift of dt would
+    bring closer than ``contact``, moving along the box's normal at x by the component of v
+    towards it (a step of the incompressible solver moves the fastest particle 0.4 dx, further
+    than the contact distance, and at an edge of a box the nearest face of a point past it may
+    be the wrong one); the kernel then takes dt. ``module``:
+    the Warp module to build it in (default the precision's)."""
     V = vector_type(T)
+    module = module or module_name(T)
 
-    @wp.kernel(module=module_name(T), enable_backward=False)
-    def no_penetration(offset: int, x: wp.array(dtype=V), boxes: wp.array(dtype=SolidBox),
-                       count: int, contact: wp.float64, v: wp.array(dtype=V)):
-        i = wp.tid() + offset
-        xi = wp.vec3d(x[i])
-        vi = wp.vec3d(v[i])
-        reach = contact * contact
-        moved = int(0)
+    @wp.func
+    def differ(a: wp.vec3d, b: wp.vec3d) -> bool:
+        return a[0] != b[0] or a[1] != b[1] or a[2] != b[2]
+
+    @wp.func
+    def strip(xi: wp.vec3d, vi: wp.vec3d, boxes: wp.array(dtype=SolidBox), count: int,
+              contact: wp.float64, dt: wp.float64) -> wp.vec3d:
+        """vi without its components towards the boxes it comes within ``contact`` of when
+        moved by dt along each component (dt = 0: where it is now)."""
+        reach = contact + dt * wp.length(vi)
         for k in range(count):
             box = boxes[k]
             # the squared distance to the box first: most particles are far from every solid
             r = xi - wp.vec3d(wp.clamp(xi[0], box.lower[0], box.upper[0]),
                               wp.clamp(xi[1], box.lower[1], box.upper[1]),
                               wp.clamp(xi[2], box.lower[2], box.upper[2]))
-            if wp.dot(r, r) < reach:
+            if wp.dot(r, r) < reach * reach:
                 c = box_contact(xi, box)
                 towards = wp.dot(vi, c.normal)
-                if c.distance < contact and towards < wp.float64(0.0):
+                if c.distance + dt * towards < contact and towards < wp.float64(0.0):
                     vi = vi - c.normal * towards
-                    moved = 1
-        if moved == 1:
-            v[i] = V(vi)
+        return vi
+
+    if swept:
+        @wp.kernel(module=module, enable_backward=False)
+        def no_penetration_swept(offset: int, x: wp.array(dtype=V),
+                                 boxes: wp.array(dtype=SolidBox), count: int,
+                                 contact: wp.float64, v: wp.array(dtype=V),
+                                 dt: wp.array(dtype=T)):
+            i = wp.tid() + offset
+            vi = wp.vec3d(v[i])
+            stripped = strip(wp.vec3d(x[i]), vi, boxes, count, contact, wp.float64(dt[0]))
+            if differ(stripped, vi):
+                v[i] = V(stripped)
+
+        return no_penetration_swept
+
+    @wp.kernel(module=module, enable_backward=False)
+    def no_penetration(offset: int, x: wp.array(dtype=V), boxes: wp.array(dtype=SolidBox),
+                       count: int, contact: wp.float64, v: wp.array(dtype=V)):
+        i = wp.tid() + offset
+        vi = wp.vec3d(v[i])
+        stripped = strip(wp.vec3d(x[i]), vi, boxes, count, contact, wp.float64(0.0))
+        if differ(stripped, vi):
+            v[i] = V(stripped)
 
     return no_penetration

@@ -36,7 +36,8 @@ from ..water.kernels import pressure_probe_kernel
 from ..water.parameters import WaterPhysics
 from ..water.scheme import water_kinds
 from ..water.stages import NoPenetration
-from .kernels import dfsph_kernels, dfsph_struct
+from ...kernels.solids import no_penetration_kernel
+from .kernels import dfsph_kernels, dfsph_module, dfsph_struct
 from .particles import FIELDS
 from .report import CRITERIA, report_functions, report_params
 from .rows import PairTable
@@ -240,6 +241,10 @@ class DFSPHScheme(Scheme):
                                       physics.max_iterations, constant_density=True)
         if solids:
             self.constraints = (NoPenetration(model, solids, physics.wall_contact * physics.dx),)
+            #: the condition at the position the drift takes a particle to (a step moves the
+            #: fastest 0.4 dx; at its position now fluid entered the box of SPHERIC test 2)
+            self.swept = no_penetration_kernel(model.scalar, swept=True, module=dfsph_module(
+                model.scalar, model.dim, physics.smoothing))
 
     # -- the step -----------------------------------------------------------------------------
     def densities(self, p) -> None:
@@ -273,15 +278,17 @@ class DFSPHScheme(Scheme):
         self.constant_density(p, p.v_pred, p.pressure_term)
         launch(self.k["pressure"], n, [p], min_chunk=STREAMING_CHUNK)
         for constraint in self.constraints:
-            launch(constraint.kernel, n, [p.x, constraint.boxes, constraint.count,
-                                          float(constraint.contact), p.v_pred],
+            launch(self.swept, n, [p.x, constraint.boxes, constraint.count,
+                                   float(constraint.contact), p.v_pred, self.leapfrog.dt],
                    min_chunk=STREAMING_CHUNK)
         self.leapfrog.drift(p, "full", velocities=p.v_pred)
         launch(self.k["adopt"], n, [p], min_chunk=STREAMING_CHUNK)
 
     def stage_lines(self) -> list[str]:
         lines = [f"{s.name}: {s.describe()}" for s in self.stages if s.name != "neighbours"]
-        lines += [c.describe() for c in self.constraints]
+        lines += [f"no-penetration: a fluid particle whose drift would take it within "
+                  f"{c.contact:.4g} of a wall's surface ({c.count} solid boxes) loses its "
+                  "velocity towards it" for c in self.constraints]
         lines += ["drift: x += dt v*, v = v* (symplectic Euler)"]
         return lines
 

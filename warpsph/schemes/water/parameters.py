@@ -55,8 +55,8 @@ class WaterNumerics:
     max_iterations: int = param(100, "dfsph: the most iterations of either solver (a solve "
                                 "that has not converged by then stops the run)", ge=1, le=10000)
     relaxation: float | None = param(None, "dfsph: the share of its Jacobi step each iteration "
-                                     "takes; auto: 1 in 2-D (Bender & Koschier's), 0.7 in 3-D "
-                                     "(at 1 the density solver diverged there at eta 1.5, 113 "
+                                     "takes; auto: 1 in 2-D (Bender & Koschier's), 0.5 in 3-D "
+                                     "(larger ones gained energy there at eta 1.5, 113 "
                                      "neighbours)", gt=0.0, le=1.0)
     dfsph_cfl: float = param(0.4, "dfsph: dt = dfsph_cfl dx / max |v| (SPlisHSPlasH's rule, "
                              "0.4 particle diameters at its dam break's cflFactor 1)", gt=0.0,
@@ -105,12 +105,13 @@ class WaterPhysics(WaterNumerics):
 
     @property
     def jacobi_relaxation(self) -> float:
-        """``relaxation``, or its default for the dimension: 1 in 2-D, 0.7 in 3-D (the 3-D dam
-        break at a/20 diverged at 1, ran at 0.85, 0.8 and 0.7, the last two to the same front;
-        in 2-D 0.7 took twice the iterations of 1 and 0.5 stalled)."""
+        """``relaxation``, or its default for the dimension: 1 in 2-D, 0.5 in 3-D (the 3-D dam
+        break at a/20 gained energy at 1 and ran at 0.85-0.5; the dam break onto a box gained 1 %
+        of its energy at the impact at 0.7, at dx 0.04 and 0.0275, and ran at 0.5; in 2-D 0.7
+        took twice the iterations of 1 and 0.5 stalled)."""
         if self.relaxation is not None:
             return self.relaxation
-        return 1.0 if self.dim < 3 else 0.7
+        return 1.0 if self.dim < 3 else 0.5
 
     @property
     def nu(self) -> float:
