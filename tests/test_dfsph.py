@@ -12,9 +12,9 @@ DFSPH = [*FINE, "solver=dfsph"]
 
 def test_dfsph_main_job_matches_martin_moyce_as_well_as_the_weakly_compressible_scheme(scene_run):
     """Issue 34's bar: the front errors within those of today's scheme (as run, and after the
-    fitted shift; measured 10.4 % / 1.95 % against 11.3 % / 2.06 %), in a tenth of its steps
-    (measured 404 against 6095), the density held to the solver's tolerance (mean compression
-    at the end below 0.1 %: measured 0.002 %; the solver holds the predicted mean excess to
+    fitted shift; measured 10.2 % / 2.02 % against 11.3 % / 2.06 %), in a tenth of its steps
+    (measured 408 against 6095), the density held to the solver's tolerance (mean compression
+    at the end below 0.1 %: measured 0.02 %; the solver holds the predicted mean excess to
     0.05 %)."""
     report_w, _ = scene_run("dam-break", FINE, outputs=20)
     report, out = scene_run("dam-break", DFSPH, outputs=20)
@@ -28,7 +28,7 @@ def test_dfsph_main_job_matches_martin_moyce_as_well_as_the_weakly_compressible_
     rho = groups["PartType0"]["Density"].astype(np.float64)
     assert np.mean(np.maximum(rho / 1000.0 - 1.0, 0.0)) <= 1e-3
     c = report["conservation"]
-    # the largest compression of any particle over the run (measured 2.6 %: the impact on the
+    # the largest compression of any particle over the run (measured 3.1 %: the impact on the
     # far wall); summation density reads low at the free surface, so no lower bound
     assert c["rho_max_run"] <= 1.05 * 1000
     assert c["mass_rel_change"] == 0.0

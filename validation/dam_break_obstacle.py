@@ -63,12 +63,14 @@ def tables(results: list[tuple[str, dict]]) -> list[str]:
         lines.append(f"| {dx} | {r['n_particles']} ({r['n_fluid']}) | {r['steps']} | "
                      f"{r['stepping_time_s']:.0f} | {r['status']} |")
     for sensor in KLEEFSMAN_SENSORS:
-        e0 = results[0][1]["errors"]
+        # the experiment's figures, from a run that completed (a failed one has no errors)
+        e0 = next((r["errors"] for _, r in results if r["errors"]), None)
         lines += ["", f"{sensor} (z = {KLEEFSMAN_SENSORS[sensor]} m):", "",
                   "| dx (m) | " + " | ".join(name for _, name, _ in FIGURES) + " |",
-                  "|---|" + "---|" * len(FIGURES),
-                  "| experiment | " + " | ".join(fmt.format(e0[f"{sensor}_{k}_experiment"])
-                                                 for k, _, fmt in FIGURES) + " |"]
+                  "|---|" + "---|" * len(FIGURES)]
+        if e0 is not None:
+            lines.append("| experiment | " + " | ".join(fmt.format(e0[f"{sensor}_{k}_experiment"])
+                                                      for k, _, fmt in FIGURES) + " |")
         for dx, r in results:
             e = r["errors"]
             cells = []
