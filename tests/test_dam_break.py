@@ -69,13 +69,18 @@ def test_dam_break_3d_matches_2d(scene_run):
     of the 2-D result (measured 4.5 % lower at T = 3: wall friction on the side walls)."""
     report, out3 = scene_run("dam-break", RUN_3D, outputs=20)
     _, out2 = scene_run("dam-break", COARSE, outputs=20)
-    assert report["errors"]["T_final"] >= 3.0
+    assert_3d_front_matches_2d(report, out3, out2)
+    assert report["errors"]["ritter_excess_max"] <= 1e-6
+
+
+def assert_3d_front_matches_2d(report3, out3, out2):
+    """A 3-D run to T = 3 without leaks, its front within 10 % of a 2-D run's for 1 <= T <= 3."""
+    assert report3["errors"]["T_final"] >= 3.0
     assert_no_leaks(out3, (4.0, 1.0), 3)
     T, z3, _ = probes(out3)
     _, z2, _ = probes(out2)
     window = (T >= 1.0) & (T <= 3.0)
     assert np.max(np.abs(z3[window] / z2[window] - 1)) <= 0.10
-    assert report["errors"]["ritter_excess_max"] <= 1e-6
 
 
 def test_dam_break_outputs_probes_and_walls(scene_run):

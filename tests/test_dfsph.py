@@ -5,7 +5,7 @@ import numpy as np
 
 from warpsph.io.snapshot import read_snapshot
 
-from .test_dam_break import FINE, assert_no_leaks, probes
+from .test_dam_break import FINE, assert_3d_front_matches_2d, assert_no_leaks, probes
 
 DFSPH = [*FINE, "solver=dfsph"]
 
@@ -48,9 +48,4 @@ def test_dfsph_3d_matches_its_2d_front(scene_run):
     a/25 (the weakly compressible scheme's bar in test_dam_break_3d_matches_2d)."""
     report, out3 = scene_run("dam-break", ["dim=3", "dx=0.1", "solver=dfsph"], outputs=20)
     _, out2 = scene_run("dam-break", ["dx=0.04", "solver=dfsph"], outputs=20)
-    assert report["errors"]["T_final"] >= 3.0
-    assert_no_leaks(out3, (4.0, 1.0), 3)
-    T, z3, _ = probes(out3)
-    _, z2, _ = probes(out2)
-    window = (T >= 1.0) & (T <= 3.0)
-    assert np.max(np.abs(z3[window] / z2[window] - 1)) <= 0.10
+    assert_3d_front_matches_2d(report, out3, out2)

@@ -83,7 +83,7 @@ def test_rate_stiffness_and_correction_match_numpy(dim, constant_density):
     nf, k = model.n_fluid, scheme.k
     w, grad = gradients(ic, scheme.physics.h, dim)
     solve = scheme.constant_density if constant_density else scheme.divergence
-    q = solve.arguments(state, state.v)
+    q = scheme.table.arguments(state, state.v)
     model.launch(k["rate"], nf, [q, scheme.params, scheme.leapfrog.dt, constant_density])
     v = ic.v
     rate = np.einsum("j,ija,ija->i", ic.m, v[:, None, :] - v[None, :, :], grad)[:nf]

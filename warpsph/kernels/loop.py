@@ -30,6 +30,10 @@ for every candidate j with r_ij < radius (``me`` holds what the kernel loaded of
   the sums are the same bit for bit either way (and so the same on 1 or K ranks, whose
   capacities differ); so does a row whose candidates outgrew the room its build reserved (the
   next build reserves more).
+- ``"cells"``: those cells alone, a full list's build without its rows (every candidate within
+  the radius plus the skin of a :class:`warpsph.neighbours.CellBins` binning, in the cells'
+  order): for a pass that runs once over cells binned for it (the incompressible solver's
+  density pass, which writes its own table).
 
 Either way the distance test below keeps the candidates inside ``radius``, and each pair
 function decides what r = 0 means for its sums (the self term of a density sum; no gradient).
@@ -106,12 +110,13 @@ def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid", 
     2-D)."""
     V = vector_type(T)
     W = vector_type(T, length)
-    if iterator not in ("grid", "list", "full"):
-        raise ValueError(f"neighbour iterator {iterator!r}: 'grid', 'list' or 'full'")
-    if iterator == "full" and length != 3:
-        raise ValueError("a full list's loop reads vec3 positions")
+    if iterator not in ("grid", "list", "full", "cells"):
+        raise ValueError(f"neighbour iterator {iterator!r}: 'grid', 'list', 'full' or 'cells'")
+    if iterator in ("full", "cells") and length != 3:
+        raise ValueError("a loop over the build's cells reads vec3 positions")
     listed = iterator == "list"
     full = iterator == "full"
+    binned = iterator == "cells"
     if position is None:
         if length != 3:
             raise ValueError("a loop over vectors of fewer than 3 components needs a position")
@@ -209,6 +214,8 @@ def neighbour_loop(pair, Particles, Params, Me, Acc, T, iterator: str = "grid", 
         if wp.static(listed):
             if nb.start[i + 1] <= nb.capacity:
                 return row(nb, p, params, me, i, xi, radius2, acc)
+        if wp.static(binned):
+            return cells(nb, p, params, me, xi, radius, acc)
         if wp.static(full):
             if radius <= T(nb.reach[i]):
                 # (a row beyond the capacity, or one whose candidates outgrew its room, is not

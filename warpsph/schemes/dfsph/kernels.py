@@ -64,10 +64,11 @@ def dfsph_module(T, dim: int, kind: SmoothingKind) -> str:
 
 
 @functools.cache
-def dfsph_kernels(kind: SmoothingKind, dim: int, T, iterator: str = "list"):
-    """The scheme's kernels, by name: ``density``, ``viscosity``, ``predict``, ``rate``,
-    ``correct``, ``warm``, ``mean_error``, ``pressure``, ``adopt``; their neighbour passes over
-    ``iterator``: the step's full rows (warpsph.schemes.dfsph.rows) or the grid."""
+def dfsph_kernels(kind: SmoothingKind, dim: int, T):
+    """The scheme's kernels, by name: ``density`` (over the cells the pair table bins),
+    ``viscosity`` (over the table's rows), ``predict``, ``rate``, ``correct``, ``warm``,
+    ``mean_error``, ``pressure``, ``adopt``; and ``Table``, their view of the pair table
+    (warpsph.schemes.dfsph.rows)."""
     V = vector_type(T)
     M = wp.types.matrix((3, 3), T)
     maps = vector_maps(T, dim)
@@ -82,16 +83,14 @@ def dfsph_kernels(kind: SmoothingKind, dim: int, T, iterator: str = "list"):
     @wp.struct
     class Me:
         v: V
-        b: T
         inv_h: T
         w_norm: T  # W = w_norm f(r / h)
         dw_norm: T  # dW/dr = dw_norm f'(r / h)
 
     @wp.func
-    def me_of(p: Particles, params: Params, v: V, b: T) -> Me:
+    def me_of(params: Params, v: V) -> Me:
         me = Me()
         me.v = v
-        me.b = b
         me.inv_h = T(1.0) / params.h
         me.w_norm = norm(me.inv_h)
         me.dw_norm = me.w_norm * me.inv_h
@@ -105,13 +104,14 @@ def dfsph_kernels(kind: SmoothingKind, dim: int, T, iterator: str = "list"):
 
     # -- density, stiffness factor and the pair table ----------------------------------------
     @wp.struct
-    class Filling:
+    class Table:
         p: Particles
-        index: wp.array(dtype=wp.int32)  # the table's rows (warpsph.schemes.dfsph.rows)
+        v: wp.array(dtype=V)  # the velocities a pass reads (and the solvers correct)
+        index: wp.array(dtype=wp.int32)  # the rows (warpsph.schemes.dfsph.rows)
         grad: wp.array(dtype=W)  # m_j grad W_ij
         count: wp.array(dtype=wp.int32)
         room: int
-        overflow: wp.array(dtype=wp.int32)
+        overflow: wp.array(dtype=wp.int32)  # set where a row outgrew its room
 
     @wp.struct
     class DensitySums:
@@ -125,11 +125,11 @@ def dfsph_kernels(kind: SmoothingKind, dim: int, T, iterator: str = "list"):
         end: int  # the end of the row's room
 
     @wp.func
-    def filling_position(q: Filling, j: int) -> V:
+    def filling_position(q: Table, j: int) -> V:
         return q.p.x[j]
 
     @wp.func
-    def density_pair(q: Filling, params: Params, me: Me, j: int, dx: V, r2: T,
+    def density_pair(q: Table, params: Params, me: Me, j: int, dx: V, r2: T,
                      acc: DensitySums) -> DensitySums:
         m = q.p.m[j]
         acc.rho += m * me.w_norm * f(wp.sqrt(r2) * me.inv_h)
@@ -148,17 +148,17 @@ def dfsph_kernels(kind: SmoothingKind, dim: int, T, iterator: str = "list"):
                 acc.friction += wp.outer(g, dx) * (T(1.0) / (params.rho0 * (r2 + params.eps_h2)))
         return acc
 
-    density_loop = neighbour_loop(density_pair, Filling, Params, Me, DensitySums, T, "full",
+    density_loop = neighbour_loop(density_pair, Table, Params, Me, DensitySums, T, "cells",
                                   filling_position)
 
     @wp.kernel(module=module, enable_backward=False)
-    def density(offset: int, nb: Neighbours, q: Filling, params: Params):
+    def density(offset: int, nb: Neighbours, q: Table, params: Params):
         """rho_i, alpha_i, the walls' sums and row i of the pair table."""
         i = wp.tid() + offset
         p = q.p
         if is_ghost(p.owned, i):
             return
-        me = me_of(p, params, p.v[i], zero)
+        me = me_of(params, p.v[i])
         acc = DensitySums()
         acc.k = i * q.room
         acc.end = acc.k + q.room
@@ -194,7 +194,7 @@ def dfsph_kernels(kind: SmoothingKind, dim: int, T, iterator: str = "list"):
                                               * wp.dot(me.v - p.v[j], dx) / (r2 + params.eps_h2))
         return acc
 
-    viscosity_loop = neighbour_loop(viscosity_pair, Particles, Params, Me, Accel, T, iterator)
+    viscosity_loop = neighbour_loop(viscosity_pair, Particles, Params, Me, Accel, T, "list")
 
     @wp.kernel(module=module, enable_backward=False)
     def viscosity(offset: int, nb: Neighbours, p: Particles, params: Params):
@@ -203,7 +203,7 @@ def dfsph_kernels(kind: SmoothingKind, dim: int, T, iterator: str = "list"):
         i = wp.tid() + offset
         if is_ghost(p.owned, i):
             return
-        me = me_of(p, params, p.v[i], zero)
+        me = me_of(params, p.v[i])
         a = viscosity_loop(nb, p, params, me, i, p.x[i], support * params.h, Accel()).a
         if params.wall_viscosity != 0:
             a += (p.wall_friction[i] * p.v[i]) * params.viscosity
@@ -216,17 +216,8 @@ def dfsph_kernels(kind: SmoothingKind, dim: int, T, iterator: str = "list"):
         p.v_pred[i] = p.v[i] + p.accel[i] * dt[0]
 
     # -- the solvers' iteration, over the pair table --------------------------------------------
-    @wp.struct
-    class Velocities:
-        p: Particles
-        v: wp.array(dtype=V)  # the velocities the solver corrects
-        index: wp.array(dtype=wp.int32)
-        grad: wp.array(dtype=W)
-        count: wp.array(dtype=wp.int32)
-        room: int
-
     @wp.kernel(module=module, enable_backward=False)
-    def rate(offset: int, q: Velocities, params: Params, dt: wp.array(dtype=T),
+    def rate(offset: int, q: Table, params: Params, dt: wp.array(dtype=T),
              constant_density: int):
         """D rho_i / Dt and the iteration's b_i and error_i (the density solver's where
         ``constant_density``, else the divergence solver's)."""
@@ -257,7 +248,7 @@ def dfsph_kernels(kind: SmoothingKind, dim: int, T, iterator: str = "list"):
             p.error[i] = growth * h / params.rho0
 
     @wp.kernel(module=module, enable_backward=False)
-    def correct(offset: int, q: Velocities, dt: wp.array(dtype=T), kappa: wp.array(dtype=T)):
+    def correct(offset: int, q: Table, dt: wp.array(dtype=T), kappa: wp.array(dtype=T)):
         """v_i -= dt (sum_f (b_i + b_f) m_f grad W_if + 2 b_i sum_w m_w grad W_iw) (a wall
         mirrors the fluid particle's stiffness); kappa_i += b_i."""
         i = wp.tid() + offset
@@ -307,4 +298,4 @@ def dfsph_kernels(kind: SmoothingKind, dim: int, T, iterator: str = "list"):
 
     return dict(density=density, viscosity=viscosity, predict=predict, rate=rate,
                 correct=correct, warm=warm, mean_error=mean_error, pressure=pressure,
-                adopt=adopt, Velocities=Velocities, Filling=Filling)
+                adopt=adopt, Table=Table)

@@ -26,38 +26,38 @@ from ...kernels.lists import list_kernels
 from ...kernels.loop import Neighbours
 from ...neighbours import CellBins, bin_box
 
+from .particles import FIELDS
+
 GROWTH = 1.25
 #: a row's first room, in neighbours of a full lattice
 FIRST_ROOM = 1.5
 
 
-class PairTable:
-    """The rows and gradients; ``struct`` the neighbour loop's view of the rows."""
+def arrays_of(p) -> tuple:
+    """The addresses of the particles' arrays (what a recording over them holds)."""
+    return tuple(getattr(p, f.name).ptr for f in FIELDS)
 
-    def __init__(self, model, full_neighbours: int, support: float):
-        self.model = model
+
+class PairTable:
+    """The rows and gradients; ``struct`` the neighbour loop's view of the rows, ``search``
+    the density pass's (the bins' cells); :meth:`arguments` the kernels' view of the table
+    (``Table``: warpsph.schemes.dfsph.kernels)."""
+
+    def __init__(self, model, full_neighbours: int, support: float, Table):
+        self.model, self.Table = model, Table
+        dev = model.device
         self.width = model.scalar(0.5 * support)  # the bins' cells
-        self.bins = CellBins(0, model.n, model.scalar, model.device, list_kernels(model.scalar).bins)
-        self.search = Neighbours()  # the density pass's: the bins' cells, no rows
-        self.search.reach = wp.zeros(model.n, dtype=wp.float32, device=model.device)
-        self.search.missed = wp.zeros(1, dtype=wp.int32, device=model.device)
+        self.bins = CellBins(0, model.n, model.scalar, dev, list_kernels(model.scalar).bins)
+        self.search = Neighbours()
         self.search.skin = 0.0
         self.W = vector_type(model.scalar, model.dim)
-        self.overflow = wp.zeros(1, dtype=wp.int32, device=model.device)
-        self.count = wp.zeros(model.n + 1, dtype=wp.int32, device=model.device)
-        self.struct = Neighbours()
-        nb = self.struct
-        dev = model.device
-        nb.count = self.count
-        nb.packed = wp.zeros(0, dtype=wp.int16, device=dev)
-        nb.skin = 0.0
-        nb.n_moving = model.n_moving
-        for name in ("slab", "rows", "id", "cell_start", "cell_index"):
-            setattr(nb, name, wp.zeros(0, dtype=wp.int32, device=dev))
-        nb.reach = wp.zeros(0, dtype=wp.float32, device=dev)
-        nb.missed = wp.zeros(1, dtype=wp.int32, device=dev)
-        nb.cell_first = nb.cell_dims = wp.vec3i(0, 0, 0)
-        nb.cell_width = 0.0
+        self.overflow = wp.zeros(1, dtype=wp.int32, device=dev)
+        self.count = wp.zeros(model.n + 1, dtype=wp.int32, device=dev)
+        self.struct = Neighbours()  # (rows that are always whole: no fallback's fields)
+        self.struct.count = self.count
+        self.struct.skin = 0.0
+        self.struct.n_moving = model.n_moving
+        self._arguments: dict = {}
         self.allocate(math.ceil(FIRST_ROOM * full_neighbours) + 4)
 
     def bin(self, p, lower, upper) -> None:
@@ -79,6 +79,7 @@ class PairTable:
         nb.index = wp.zeros(rows, dtype=wp.int32, device=dev)
         nb.capacity = rows
         self.grad = wp.zeros(rows, dtype=self.W, device=dev)
+        self._arguments = {}  # over the arrays before
 
     def grow(self) -> None:
         self.allocate(math.ceil(GROWTH * self.room))
@@ -90,7 +91,21 @@ class PairTable:
             self.overflow.zero_()
         return full
 
+    def arguments(self, p, velocities: wp.array):
+        """The table with the particles ``p`` and the velocities a pass reads, one struct kept
+        while the arrays are the same (the recorded launches then find the same argument)."""
+        key = (arrays_of(p), velocities.ptr)
+        entry = self._arguments.get(key)
+        if entry is None:
+            q = self.Table()
+            q.p, q.v, q.index, q.grad = p, velocities, self.struct.index, self.grad
+            q.count, q.room, q.overflow = self.count, self.room, self.overflow
+            entry = self._arguments[key] = (p, velocities, q)  # (the arrays kept alive)
+        return entry[2]
+
     @property
-    def nbytes(self) -> int:
-        return (4 * (2 * self.count.shape[0] + self.struct.index.shape[0])
-                + self.grad.shape[0] * wp.types.type_size_in_bytes(self.W))
+    def bytes_per_particle(self) -> int:
+        """The rows' entries (an index and m_j grad W_ij), their counts and starts, per
+        particle."""
+        entry = 4 + wp.types.type_size_in_bytes(self.W)
+        return math.ceil(self.model.n_moving * self.room * entry / self.model.n) + 8

@@ -35,12 +35,11 @@ from ..stages import FindNeighbours
 from ..water.kernels import pressure_probe_kernel
 from ..water.parameters import WaterPhysics
 from ..water.scheme import water_kinds
-from ..water.stages import NoPenetration
-from ...kernels.solids import no_penetration_kernel
+from ..water.stages import NoPenetration, water_params
 from .kernels import dfsph_kernels, dfsph_module, dfsph_struct
 from .particles import FIELDS
 from .report import CRITERIA, report_functions, report_params
-from .rows import PairTable
+from .rows import PairTable, arrays_of
 
 #: the share of its last stiffness a solver starts from (Bender & Koschier 2017, sec. 4.3:
 #: the warm start; SPlisHSPlasH's DFSPH halves it)
@@ -60,19 +59,20 @@ def dfsph_params(model: Model, physics: WaterPhysics, min_neighbours: int):
     return p
 
 
+def lattice_distances(physics: WaterPhysics) -> np.ndarray:
+    """The distances, in dx, from a lattice site to every site of the cube about it that holds
+    its kernel's support (itself included: 0)."""
+    reach = math.ceil(SUPPORT[physics.smoothing] * physics.eta)
+    k = np.arange(-reach, reach + 1)
+    grids = np.meshgrid(*([k] * physics.dim), indexing="ij")
+    return np.sqrt(sum(g.astype(float) ** 2 for g in grids)).ravel()
+
+
 def lattice_neighbours(physics: WaterPhysics) -> int:
     """The neighbours within the support of a particle inside a full lattice (itself
     excluded)."""
-    reach = SUPPORT[physics.smoothing] * physics.eta
-    k = np.arange(-math.ceil(reach), math.ceil(reach) + 1)
-    grids = np.meshgrid(*([k] * physics.dim), indexing="ij")
-    r2 = sum(g.astype(float) ** 2 for g in grids)
-    return int(np.count_nonzero((r2 > 0) & (r2 < reach**2)))
-
-
-def arrays_of(p) -> tuple:
-    """The addresses of the particles' arrays (a recording over them holds these)."""
-    return tuple(getattr(p, f.name).ptr for f in FIELDS)
+    r = lattice_distances(physics)
+    return int(np.count_nonzero((r > 0) & (r < SUPPORT[physics.smoothing] * physics.eta)))
 
 
 def graphs_replay(launch) -> bool:
@@ -98,7 +98,6 @@ class Solve:
         self.iterations = 0  # over the run
         self.solves = 0
         self.most = 0  # the most iterations of one solve
-        self.last_error = 0.0
         self._graphs = None  # (the arrays' key, start, iterate) recorded (blocks)
 
     def __call__(self, p, velocities: wp.array, kappa: wp.array) -> int:
@@ -124,7 +123,6 @@ class Solve:
         self.iterations += iteration
         self.solves += 1
         self.most = max(self.most, iteration)
-        self.last_error = error
         return iteration
 
     def blocks(self, p, velocities: wp.array, kappa: wp.array):
@@ -133,7 +131,7 @@ class Solve:
         thread (warpsph.thread_graphs: one hand-off per iteration instead of one per launch)
         and replayed while the arrays it was recorded over are the same."""
         launch, n = self.model.launch, self.model.n_moving
-        q = self.arguments(p, velocities)
+        q = self.table.arguments(p, velocities)
 
         def measure() -> None:
             launch(self.k["rate"], n, [q, self.params, self.dt, self.constant_density])
@@ -155,15 +153,6 @@ class Solve:
         if self._graphs is None or self._graphs[0] != key:
             self._graphs = (key, launch.capture(start).launch, launch.capture(iterate).launch)
         return self._graphs[1], self._graphs[2]
-
-    def arguments(self, p, velocities: wp.array):
-        """The iteration kernels' argument: the particles, the velocities it corrects, the
-        pair table."""
-        q = self.k["Velocities"]()
-        t = self.table
-        q.p, q.v, q.index, q.grad, q.count, q.room = (p, velocities, t.struct.index, t.grad,
-                                                      t.count, t.room)
-        return q
 
     def summary(self) -> dict:
         return {"solves": self.solves, "iterations": self.iterations, "most": self.most,
@@ -206,7 +195,7 @@ class DFSPHScheme(Scheme):
         neighbours = FindNeighbours(model, physics.smoothing, "grid", radius=support * self.h)
         self.k = dfsph_kernels(physics.smoothing, model.dim, model.scalar)
         self.full_neighbours = lattice_neighbours(physics)
-        self.table = PairTable(model, self.full_neighbours, support * self.h)
+        self.table = PairTable(model, self.full_neighbours, support * self.h, self.k["Table"])
         self.params = dfsph_params(model, physics, math.ceil(0.6 * self.full_neighbours))
         k = self.k
         stages = (
@@ -240,23 +229,22 @@ class DFSPHScheme(Scheme):
                                       physics.density_error / 100, physics.min_iterations,
                                       physics.max_iterations, constant_density=True)
         if solids:
-            self.constraints = (NoPenetration(model, solids, physics.wall_contact * physics.dx),)
-            #: the condition at the position the drift takes a particle to (a step moves the
-            #: fastest 0.4 dx; at its position now fluid entered the box of SPHERIC test 2)
-            self.swept = no_penetration_kernel(model.scalar, swept=True, module=dfsph_module(
-                model.scalar, model.dim, physics.smoothing))
+            #: swept over the step (a step moves the fastest particle 0.4 dx: at its position
+            #: alone, fluid entered the box of SPHERIC test 2 at its edge)
+            self.constraints = (NoPenetration(model, solids, physics.wall_contact * physics.dx,
+                                              swept=self.leapfrog.dt, module=dfsph_module(
+                                                  model.scalar, model.dim, physics.smoothing)),)
+        #: the pressure probes' parameters (the water scheme's kernel)
+        self.probe_params = water_params(model, physics)
 
     # -- the step -----------------------------------------------------------------------------
     def densities(self, p) -> None:
-        """Neighbours, density, stiffness factor and the pair table at the current positions."""
+        """Density, stiffness factor and the pair table at the current positions."""
         t = self.table
         t.bin(p, self.grid.lower, self.grid.upper)
         while True:
-            q = self.k["Filling"]()
-            q.p, q.index, q.grad, q.count, q.room, q.overflow = (
-                p, t.struct.index, t.grad, t.count, t.room, t.overflow)
             self.model.launch(self.k["density"], self.model.n_moving,
-                              [t.search, q, self.params])
+                              [t.search, t.arguments(p, p.v), self.params])
             if not t.overflowed():
                 return
             t.grow()
@@ -278,17 +266,13 @@ class DFSPHScheme(Scheme):
         self.constant_density(p, p.v_pred, p.pressure_term)
         launch(self.k["pressure"], n, [p], min_chunk=STREAMING_CHUNK)
         for constraint in self.constraints:
-            launch(self.swept, n, [p.x, constraint.boxes, constraint.count,
-                                   float(constraint.contact), p.v_pred, self.leapfrog.dt],
-                   min_chunk=STREAMING_CHUNK)
+            constraint(p, p.v_pred)
         self.leapfrog.drift(p, "full", velocities=p.v_pred)
         launch(self.k["adopt"], n, [p], min_chunk=STREAMING_CHUNK)
 
     def stage_lines(self) -> list[str]:
         lines = [f"{s.name}: {s.describe()}" for s in self.stages if s.name != "neighbours"]
-        lines += [f"no-penetration: a fluid particle whose drift would take it within "
-                  f"{c.contact:.4g} of a wall's surface ({c.count} solid boxes) loses its "
-                  "velocity towards it" for c in self.constraints]
+        lines += [c.describe() for c in self.constraints]
         lines += ["drift: x += dt v*, v = v* (symplectic Euler)"]
         return lines
 
@@ -305,12 +289,14 @@ class DFSPHScheme(Scheme):
 
     def point_probes(self, p, points, normals, values) -> None:
         """``values[k]``: the fluid's pressure at ``points[k]`` (warpsph.probes.PressureAt)."""
-        from ..water.stages import water_params
-
         self.stage("neighbours")(p)  # the hash grid over the positions now (the probes' query)
         self.model.launch(self.point_probe_kernel, points.shape[0],
-                          [self.neighbours.struct, p, water_params(self.model, self.physics),
-                           points, normals, values], split=False)
+                          [self.neighbours.struct, p, self.probe_params, points, normals,
+                           values], split=False)
+
+    def bytes_per_particle(self) -> int:
+        """The fields', and the pair table's (warpsph.schemes.dfsph.rows)."""
+        return super().bytes_per_particle() + self.table.bytes_per_particle
 
     def report_functions(self):
         return report_functions(self.model.scalar)
@@ -333,11 +319,8 @@ class DFSPHScheme(Scheme):
 def lattice_sum(physics: WaterPhysics) -> float:
     """rho dx^d / m inside a full lattice of spacing dx with h = eta dx: the density a
     particle of mass m sums there, as a fraction of m / dx^d (Wendland C2 at eta 1.5: 0.9974)."""
-    reach = SUPPORT[physics.smoothing] * physics.eta
-    k = np.arange(-math.ceil(reach), math.ceil(reach) + 1)
-    grids = np.meshgrid(*([k] * physics.dim), indexing="ij")
-    r = np.sqrt(sum(g.astype(float) ** 2 for g in grids)).ravel()
-    return float(host_w(physics.smoothing, physics.dim, r, physics.eta).sum())
+    return float(host_w(physics.smoothing, physics.dim, lattice_distances(physics),
+                        physics.eta).sum())
 
 
 def dfsph_initial(physics: WaterPhysics, fluid, walls) -> InitialConditions:

@@ -136,21 +136,28 @@ class FluidPass(_NeighbourStage):
 
 class NoPenetration:
     """The walls' no-penetration condition after each kick (:mod:`warpsph.kernels.solids`): a
-    fluid particle closer than ``contact`` to a solid's surface loses its velocity towards it."""
+    fluid particle closer than ``contact`` to a solid's surface loses its velocity towards it.
+    ``swept`` (the step's dt array): closer than ``contact`` after a drift of dt (the
+    incompressible solver's steps; its kernel built in ``module``)."""
 
     name = "no-penetration"
 
-    def __init__(self, model: Model, solids: tuple, contact: float):
-        self.model, self.contact = model, contact
-        self.kernel = no_penetration_kernel(model.scalar)
+    def __init__(self, model: Model, solids: tuple, contact: float, swept=None,
+                 module: str | None = None):
+        self.model, self.contact, self.dt = model, contact, swept
+        self.kernel = no_penetration_kernel(model.scalar, swept is not None, module)
         self.kernels = (self.kernel,)
         self.boxes, self.count = solid_boxes(solids, model.device)
 
     def describe(self) -> str:
-        return (f"no-penetration: a fluid particle within {self.contact:.4g} of a wall's surface "
-                f"({self.count} solid boxes) loses its velocity towards it")
+        where = "whose drift would take it within" if self.dt is not None else "within"
+        return (f"no-penetration: a fluid particle {where} {self.contact:.4g} of a "
+                f"wall's surface ({self.count} solid boxes) loses its velocity towards it")
 
-    def __call__(self, p) -> None:
+    def __call__(self, p, velocities=None) -> None:
+        """On ``velocities`` (default p.v)."""
+        args = [p.x, self.boxes, self.count, float(self.contact),
+                p.v if velocities is None else velocities]
         self.model.launch(self.kernel, self.model.n_moving,
-                          [p.x, self.boxes, self.count, float(self.contact), p.v],
+                          args if self.dt is None else [*args, self.dt],
                           min_chunk=STREAMING_CHUNK)
