@@ -409,8 +409,7 @@ class Simulation:
             report["float32_resolution_max"] = self.guard.resolution_max
         if failure_step is not None:
             report["failed_at_step"] = failure_step
-        if hasattr(self.scheme, "solver_summary"):
-            report["pressure_solvers"] = self.scheme.solver_summary()
+        report.update(self.scheme.run_report())
         report.update({"ranks": 1} if self.share is None else self.share.report(
             self.local(), int(np.count_nonzero(self.owned)), clock.stepping))
         if self.ranks.root:

@@ -82,7 +82,6 @@ def test_rate_stiffness_and_correction_match_numpy(dim, constant_density):
     model, scheme, state, ic = dfsph_state(dim, seed=10 + dim)
     nf, k = model.n_fluid, scheme.k
     w, grad = gradients(ic, scheme.physics.h, dim)
-    solve = scheme.constant_density if constant_density else scheme.divergence
     q = scheme.table.arguments(state, state.v)
     model.launch(k["rate"], nf, [q, scheme.params, scheme.leapfrog.dt, constant_density])
     v = ic.v

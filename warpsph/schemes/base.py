@@ -182,6 +182,10 @@ class Scheme:
             if stage.refresh_on_output:
                 self.run_stage(stage, p, output=True)
 
+    def run_report(self) -> dict:
+        """What the scheme adds to the run's report (report.json): nothing here."""
+        return {}
+
     # -- description --------------------------------------------------------------------------
     @property
     def kernels(self) -> list:

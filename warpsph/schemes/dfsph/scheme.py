@@ -36,7 +36,7 @@ from ..water.kernels import pressure_probe_kernel
 from ..water.parameters import WaterPhysics
 from ..water.scheme import water_kinds
 from ..water.stages import NoPenetration, water_params
-from .kernels import dfsph_kernels, dfsph_module, dfsph_struct
+from .kernels import dfsph_kernels, dfsph_module, dfsph_particles, dfsph_struct
 from .particles import FIELDS
 from .report import CRITERIA, report_functions, report_params
 from .rows import PairTable, arrays_of
@@ -276,16 +276,17 @@ class DFSPHScheme(Scheme):
         lines += ["drift: x += dt v*, v = v* (symplectic Euler)"]
         return lines
 
-    def solver_summary(self) -> dict:
-        """The iterations of both solvers over the run (the run report's)."""
-        return {"divergence": self.divergence.summary(),
-                "density": self.constant_density.summary()}
+    def run_report(self) -> dict:
+        """The iterations of both solvers over the run."""
+        return {"pressure_solvers": {"divergence": self.divergence.summary(),
+                                     "density": self.constant_density.summary()}}
 
     # -- probes, report, particles ------------------------------------------------------------
     @property
     def point_probe_kernel(self):
-        return pressure_probe_kernel(self.physics.smoothing, self.model.dim, self.model.scalar,
-                                     "dfsph")
+        ph, m = self.physics, self.model
+        return pressure_probe_kernel(ph.smoothing, m.dim, m.scalar, dfsph_particles(m.scalar),
+                                     dfsph_module(m.scalar, m.dim, ph.smoothing))
 
     def point_probes(self, p, points, normals, values) -> None:
         """``values[k]``: the fluid's pressure at ``points[k]`` (warpsph.probes.PressureAt)."""

@@ -359,26 +359,23 @@ def fluid_kernel(kind: SmoothingKind, dim: int, T, diffusion: bool, iterator: st
 
 
 @functools.cache
-def pressure_probe_kernel(kind: SmoothingKind, dim: int, T, scheme: str = "water"):
+def pressure_probe_kernel(kind: SmoothingKind, dim: int, T, Particles=None,
+                          module: str | None = None):
     """Kernel: the fluid's pressure at each probe point, extrapolated from the fluid around it as
     a wall particle's is (Adami, Hu & Adams 2012, eq. 27, at rest): (sum_f p_f W + g . sum_f
     rho_f (x - x_f) W) / sum_f W over the fluid on the side of the point's normal (every fluid
     particle where the normal is zero), through the grid's query, widened by a list's skin
     where there is one (the build's grid finds the fluid that has moved since); NaN where no
-    fluid reaches the point. ``scheme``: whose particles, "water" or "dfsph" (the same fields
-    pressure, rho_pred, kind and x)."""
+    fluid reaches the point. ``Particles``: another scheme's particle struct with the fields
+    it reads (x, kind, pressure, rho_pred), its kernel built in ``module`` (default the water
+    particles, in the water scheme's module)."""
     V = vector_type(T)
     sm = smoothing(kind, dim, T)
     shape, norm = sm.f, sm.norm
     support = T(sm.support)
     Params = water_struct(T)
-    module = module_name(T, dim, kind)
-    if scheme == "water":
-        Particles = water_particles(T)
-    else:
-        from ..dfsph.kernels import dfsph_module, dfsph_particles
-
-        Particles, module = dfsph_particles(T), dfsph_module(T, dim, kind)
+    Particles = Particles or water_particles(T)
+    module = module or module_name(T, dim, kind)
 
     @wp.struct
     class ProbeSelf:
